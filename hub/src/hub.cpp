@@ -165,6 +165,7 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < cfg.world.obstacles.size(); ++i) obstacle_index[cfg.world.obstacles[i].name] = int(i);
     std::vector<Vec3> last_pos(cfg.world.obstacles.size(), Vec3::Zero()), velocity(cfg.world.obstacles.size(), Vec3::Zero());
     std::int64_t last_stamp = -1;
+    std::uint64_t last_frame_number = 0;
     std::map<int, std::ofstream> telemetry_files;
     std::map<int, long> telemetry_counts;
     std::map<int, msg::AgentStatus> last_status;
@@ -195,6 +196,18 @@ int main(int argc, char** argv) {
       }
       if (!batch.empty()) last_write = Clock::now();
       for (const msg::MocapFrame& f : batch) {
+        // A frame sim_world sent again (lockstep: its first write may have been lost to
+        // discovery, see sim_world) or an old one: write this frame's data again, do not
+        // process it twice (the velocity estimate would see dt = 0).
+        if (frames_done > 0 && f.frame_number <= last_frame_number) {
+          if (mode == dds::RunMode::Lockstep) {
+            for (const msg::RobotPose& rp : last_poses) poses.write(rp);
+            obstacles.write(set);
+            ++rewrites;
+          }
+          continue;
+        }
+        last_frame_number = f.frame_number;
         std::map<std::string, const msg::RigidBody*> by_name;
         for (const auto& b : f.bodies) by_name[std::string(b.name.view())] = &b;
         const double dt = last_stamp >= 0 ? (f.stamp_ns - last_stamp) * 1e-9 : 0.0;

@@ -3,8 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <array>
 #include <deque>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <thread>
 
@@ -145,6 +147,7 @@ int runDdsSim(DdsSimOptions& opt) {
   const long latency_steps = std::lround(wf.mocap.latency_s / dt);
   const double capture_period_steps = 1.0 / (wf.mocap.rate_hz * dt);
   std::uint64_t next_frame = 1, last_published_frame = 0;
+  msg::MocapFrame last_mocap{};  // the newest published, to re-send
   std::deque<Captured> in_flight;
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -201,7 +204,7 @@ int runDdsSim(DdsSimOptions& opt) {
   std::vector<double> min_obstacle(nr, INFINITY);
   double min_robot_robot = INFINITY;
   std::vector<long> contact_steps(nr, 0);
-  long late_commands = 0, overruns = 0, republished = 0;
+  long late_commands = 0, overruns = 0, republished = 0, skipped_answers = 0;
   const auto wall_start = Clock::now();
   auto last_rtf_wall = wall_start;
   long last_rtf_step = 0;
@@ -217,8 +220,11 @@ int runDdsSim(DdsSimOptions& opt) {
       }
     });
   };
-  auto applyGripper = [&](int i) {
+  // up_to: in lockstep, the gripper command the applied actuator command was computed with; a
+  // newer one (the agent may already have answered the next step) waits for its own step.
+  auto applyGripper = [&](int i, std::uint32_t up_to) {
     if (!gripper_seen[i] || gripper_latest[i].command_seq <= gripper_applied[i]) return;
+    if (gripper_latest[i].command_seq > up_to) return;
     const msg::GripperCommand& g = gripper_latest[i];
     switch (g.action) {
       case msg::GripperAction::Open: world.openGripper(robots[i]); break;
@@ -236,9 +242,90 @@ int runDdsSim(DdsSimOptions& opt) {
     log->error("step {}: {}: holding {} (brakes and gravity compensation)", k, why, wf.robots[i].name);
   };
 
-  std::vector<msg::JointState> states(nr);
+  // Lockstep with a one-step command delay (lockstep_command_delay_steps = 1): the command
+  // sim_world applies over step k answers the joint state of step k-1 (of step 0 for k = 0), so
+  // Bullet computes step k while the agents compute their answers to step k. Real time behaves
+  // the same way: an answer arrives after sim_world has stepped on.
+  const int delay = mode == dds::RunMode::Lockstep ? wf.lockstep_command_delay_steps : 0;
+  std::vector<std::array<msg::JointState, 2>> sent(nr);  // joint states by step parity, to re-send
+  // Commands by step (step % 4), so the one for the step being applied is found whatever came after it.
+  std::vector<std::array<msg::ActuatorCommand, 4>> answers(nr);
+  std::vector<std::array<bool, 4>> have_answer(nr, std::array<bool, 4>{false, false, false, false});
+  std::vector<msg::ActuatorCommand> applied(nr);  // the command applied over the current step
+  std::vector<bool> got(nr, false);
   double command_wait_s = 0.0, physics_s = 0.0;  // wall time waiting for the agents' commands, in Bullet
   bool hub_step_answered = false;  // lockstep: a step with hub data (a mocap frame) has been answered
+  auto hasAnswer = [&](int i, long step) {
+    const std::size_t slot = static_cast<std::size_t>(step) % 4;
+    return have_answer[i][slot] && answers[i][slot].step == static_cast<std::uint64_t>(step);
+  };
+  auto gather = [&]() {
+    cmd_reader.takeEach([&](const msg::ActuatorCommand& c) {
+      const int i = robotIndex(c.robot_id);
+      if (i < 0) return;
+      if (!have_latest[i] || c.step >= latest[i].step) {
+        latest[i] = c;
+        have_latest[i] = true;
+      }
+      answers[i][c.step % 4] = c;
+      have_answer[i][c.step % 4] = true;
+    });
+    takeGripper();
+  };
+  // Lockstep: wait until every robot not held has answered `step` (re-sending its joint states
+  // from `step` to `newest`, the newest published, when the answer is late); false when a stop
+  // was requested. Re-sending only `step` would push a newer step out of the agent's 4-deep
+  // reader, and the agent would skip it.
+  auto waitForAnswers = [&](long step, long newest, long k) {
+    const auto wait_start = Clock::now();
+    auto last_send = wait_start;
+    for (;;) {
+      gather();
+      bool done = true;
+      for (int i = 0; i < nr; ++i) {
+        // An agent that has answered a later step will not answer this one (it missed the
+        // step's joint state, seen once at the start across vendors): it is not waited for.
+        got[i] = hasAnswer(i, step) || (have_latest[i] && latest[i].step > static_cast<std::uint64_t>(step));
+        done = done && (got[i] || held[i]);
+      }
+      if (done || process::stopRequested()) break;
+      cmd_reader.waitForData(5ms);
+      const auto now = Clock::now();
+      if (now - last_send > 20ms) {
+        bool resent = false;
+        for (int i = 0; i < nr; ++i)
+          if (!got[i] && !held[i]) {
+            for (long j = step; j <= newest; ++j) js_writer.write(sent[i][static_cast<std::size_t>(j) % 2]);
+            ++republished;
+            resent = true;
+          }
+        // And the newest mocap frame: the agents may be waiting for the hub's data of it, and
+        // a first frame written before the hub's reader had matched across vendors is never
+        // delivered (volatile); the hub writes that frame's data again for a repeat.
+        if (resent && last_published_frame > 0) mocap_writer.write(last_mocap);
+        last_send = now;
+      }
+      // The world does not move while it waits, so a silent agent costs time, not safety:
+      // hold it only after agent_timeout_s without its command. Its status liveliness alone
+      // is not enough here: a live agent on an overloaded machine lost it (2 s lease) and was
+      // held for nothing. A dead one is named as gone.
+      // Until the first step that needs the hub's data has been answered, the agents may
+      // still be waiting on discovery between vendors (a Fast DDS writer's first samples reach
+      // a Cyclone reader only once Cyclone has discovered it, seen to take 5-6 s): allow
+      // peer_timeout_s then.
+      const double timeout = hub_step_answered ? wf.agent_timeout_s : wf.peer_timeout_s;
+      if (now - wait_start > std::chrono::duration<double>(timeout)) {
+        const std::vector<bool> alive = agentsAlive();
+        for (int i = 0; i < nr; ++i)
+          if (!got[i] && !held[i])
+            hold(i, k, "no command from robot_agent of " + wf.robots[i].name + " for " + secondsText(timeout) +
+                           (alive[i] ? "" : "; it is gone (its status lost liveliness)"));
+      }
+    }
+    if (nr > 0 && sent[0][static_cast<std::size_t>(step) % 2].mocap_frame > 0) hub_step_answered = true;
+    command_wait_s += std::chrono::duration<double>(Clock::now() - wait_start).count();
+    return !process::stopRequested();
+  };
   for (long k = 0;; ++k) {
     if (process::stopRequested()) {
       stopped = true;
@@ -246,17 +333,25 @@ int runDdsSim(DdsSimOptions& opt) {
     }
     const double t = k * dt;
     const std::int64_t stamp = static_cast<std::int64_t>(std::llround(t * 1e9));
-    // Mocap: publish what is due, capture when due.
+    // Mocap: publish what is due, capture when due. With the command delay, the agents answer
+    // step k-1 with the hub's data of the frame that step names: a newer frame goes out only
+    // once they have (its hub data would otherwise race their reads).
     if (static_cast<double>(k) >= std::round((next_frame - 1) * capture_period_steps)) capture(k);
+    if (delay > 0 && k > 0 && !in_flight.empty() && in_flight.front().publish_step <= k &&
+        !waitForAnswers(k - 1, k - 1, k)) {
+      stopped = true;
+      break;
+    }
     while (!in_flight.empty() && in_flight.front().publish_step <= k) {
       mocap_writer.write(in_flight.front().msg);
+      last_mocap = in_flight.front().msg;
       last_published_frame = in_flight.front().frame;
       in_flight.pop_front();
     }
     // Encoders.
     for (int i = 0; i < nr; ++i) {
       const RobotState s = world.robotState(robots[i]);
-      msg::JointState& js = states[i];
+      msg::JointState& js = sent[i][static_cast<std::size_t>(k) % 2];
       js.robot_id = wf.robots[i].id;
       js.step = static_cast<std::uint64_t>(k);
       js.stamp_ns = stamp;
@@ -304,66 +399,32 @@ int runDdsSim(DdsSimOptions& opt) {
     if (k >= steps) break;
 
     // Commands for step k.
-    std::vector<bool> got(nr, false);
-    auto gather = [&]() {
-      cmd_reader.takeEach([&](const msg::ActuatorCommand& c) {
-        const int i = robotIndex(c.robot_id);
-        if (i < 0) return;
-        if (!have_latest[i] || c.step >= latest[i].step) {
-          latest[i] = c;
-          have_latest[i] = true;
-        }
-        if (c.step == static_cast<std::uint64_t>(k)) got[i] = true;
-      });
-      takeGripper();
-    };
     if (mode == dds::RunMode::Lockstep) {
-      const auto wait_start = Clock::now();
-      auto last_send = wait_start;
-      for (;;) {
-        gather();
-        bool done = true;
-        for (int i = 0; i < nr; ++i) done = done && (got[i] || held[i]);
-        if (done || process::stopRequested()) break;
-        cmd_reader.waitForData(5ms);
-        const auto now = Clock::now();
-        if (now - last_send > 20ms) {
-          for (int i = 0; i < nr; ++i)
-            if (!got[i] && !held[i]) {
-              js_writer.write(states[i]);
-              ++republished;
-            }
-          last_send = now;
-        }
-        // The world does not move while it waits, so a silent agent costs time, not safety:
-        // hold it only after agent_timeout_s without its command. Its status liveliness alone
-        // is not enough here: a live agent on an overloaded machine lost it (2 s lease) and was
-        // held for nothing. A dead one is named as gone.
-        // Until the first step that needs the hub's data has been answered, the agents may
-        // still be waiting on discovery between vendors (a Fast DDS writer's first samples reach
-        // a Cyclone reader only once Cyclone has discovered it, seen to take 5-6 s): allow
-        // peer_timeout_s then.
-        const double timeout = hub_step_answered ? wf.agent_timeout_s : wf.peer_timeout_s;
-        if (now - wait_start > std::chrono::duration<double>(timeout)) {
-          const std::vector<bool> alive = agentsAlive();
-          for (int i = 0; i < nr; ++i)
-            if (!got[i] && !held[i])
-              hold(i, k, "no command from robot_agent of " + wf.robots[i].name + " for " + secondsText(timeout) +
-                             (alive[i] ? "" : "; it is gone (its status lost liveliness)"));
-        }
-      }
-      if (last_published_frame > 0) hub_step_answered = true;
-      command_wait_s += std::chrono::duration<double>(Clock::now() - wait_start).count();
-      if (process::stopRequested()) {
+      const long answered = delay > 0 && k > 0 ? k - 1 : k;
+      if (!waitForAnswers(answered, k, k)) {
         stopped = true;
         break;
+      }
+      for (int i = 0; i < nr; ++i) {
+        if (!got[i]) continue;
+        if (hasAnswer(i, answered)) {
+          applied[i] = answers[i][static_cast<std::size_t>(answered) % 4];
+          continue;
+        }
+        // Skipped by its agent: apply the answer to the next step it did answer.
+        long next = answered + 1;
+        while (!hasAnswer(i, next) && next < answered + 4) ++next;
+        applied[i] = hasAnswer(i, next) ? answers[i][static_cast<std::size_t>(next) % 4] : latest[i];
+        ++skipped_answers;
+        log->warn("step {}: robot_agent of {} did not answer step {}: applying its answer to step {}", k,
+                  wf.robots[i].name, answered, applied[i].step);
       }
       // Gripper commands the actuator command depends on.
       for (int i = 0; i < nr; ++i) {
         if (held[i] || !got[i]) continue;
         const auto wait_start2 = Clock::now();
         auto missing = [&] {
-          const std::uint32_t needed = latest[i].gripper_command_seq;
+          const std::uint32_t needed = applied[i].gripper_command_seq;
           return needed > 0 && (!gripper_seen[i] || gripper_latest[i].command_seq < needed);
         };
         while (missing() &&
@@ -371,7 +432,7 @@ int runDdsSim(DdsSimOptions& opt) {
           grip_reader.waitForData(5ms);
           takeGripper();
         }
-        applyGripper(i);
+        applyGripper(i, applied[i].gripper_command_seq);
       }
     } else {
       gather();
@@ -381,13 +442,14 @@ int runDdsSim(DdsSimOptions& opt) {
         const long age = have_latest[i] ? k - static_cast<long>(latest[i].step) : k;
         if (age * dt > wf.command_timeout_s && k * dt > wf.command_timeout_s)
           hold(i, k, "no command from robot_agent of " + wf.robots[i].name + " for " + std::to_string(age) + " steps");
-        applyGripper(i);
+        applyGripper(i, std::numeric_limits<std::uint32_t>::max());
+        if (have_latest[i]) applied[i] = latest[i];
       }
     }
     for (int i = 0; i < nr; ++i) {
       if (held[i] || !have_latest[i]) continue;
       VecA tau;
-      for (int j = 0; j < kNumActuators; ++j) tau[j] = latest[i].tau[j];
+      for (int j = 0; j < kNumActuators; ++j) tau[j] = applied[i].tau[j];
       world.setActuatorTorques(robots[i], tau);
     }
     const auto step_start = Clock::now();
@@ -429,6 +491,10 @@ int runDdsSim(DdsSimOptions& opt) {
   result["late_commands"] = late_commands;
   result["overruns"] = overruns;
   result["republished_joint_states"] = republished;
+  if (mode == dds::RunMode::Lockstep) {
+    result["lockstep_command_delay_steps"] = delay;
+    result["lockstep_unanswered_steps"] = skipped_answers;
+  }
   if (nr > 1) result["min_robot_robot_distance_m"] = std::isfinite(min_robot_robot) ? nlohmann::json(min_robot_robot) : nlohmann::json(nullptr);
   nlohmann::json rs = nlohmann::json::array();
   for (int i = 0; i < nr; ++i) {

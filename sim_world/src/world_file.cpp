@@ -106,6 +106,11 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
   if (root.has("peer_timeout_s")) w.peer_timeout_s = root.positive("peer_timeout_s");
   if (root.has("solver_iterations")) w.solver_iterations = root.integer("solver_iterations");
   if (w.solver_iterations < 1) root.fail("solver_iterations", "an integer >= 1");
+  if (root.has("lockstep_command_delay_steps")) {
+    w.lockstep_command_delay_steps = root.integer("lockstep_command_delay_steps");
+    if (w.lockstep_command_delay_steps != 0 && w.lockstep_command_delay_steps != 1)
+      root.fail("lockstep_command_delay_steps", "0 (a step applies the answer to its own joint state) or 1 (the answer to the previous step's)");
+  }
   root.finish();
   return w;
 }

@@ -113,6 +113,11 @@ TEST_F(ConfigErrors, WorldUnknownField) {
   expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "gravity", "unknown field");
 }
 
+TEST_F(ConfigErrors, WorldCommandDelayOutOfRange) {
+  const fs::path f = world([](json& w) { w["lockstep_command_delay_steps"] = 2; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/lockstep_command_delay_steps", "0 (a step applies");
+}
+
 TEST_F(ConfigErrors, WorldMocapRateNotANumber) {
   const fs::path f = world([](json& w) { w["mocap"]["rate_hz"] = "fast"; });
   expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/mocap/rate_hz", "expected");

@@ -32,6 +32,7 @@ struct RunSpec {
   std::string clock = "lockstep";
   double duration = 7.0;
   std::string agent_failure = "teardown";
+  int command_delay = -1;  // >= 0: the world file's lockstep_command_delay_steps, changed to this
   fs::path write(const ProcessHarness& h, const std::string& tag) const {
     json agent_cfg = readJson(kExp1 / "agent_robot1.json");
     agent_cfg["clock"] = clock;
@@ -44,13 +45,22 @@ struct RunSpec {
     fs::create_directories(dir);
     std::ofstream(dir / "agent.json") << agent_cfg.dump(2);
     std::ofstream(dir / "hub.json") << hub_cfg.dump(2);
+    fs::path world = kExp1 / "world.json";
+    if (command_delay >= 0) {
+      json w = readJson(world);
+      w["lockstep_command_delay_steps"] = command_delay;
+      for (json& r : w["robots"])
+        for (const char* key : {"urdf", "parameters"}) r[key] = (kExp1 / r[key].get<std::string>()).string();
+      world = dir / "world.json";
+      std::ofstream(world) << w.dump(2);
+    }
     json c = {{"name", "exp1_" + tag},
               {"clock", clock},
               {"duration", duration},
               {"domain", h.domain()},
               {"seed", 1},
               {"agent_failure", agent_failure},
-              {"sim_world", {{"config", (kExp1 / "world.json").string()}, {"dds", sim}}},
+              {"sim_world", {{"config", world.string()}, {"dds", sim}}},
               {"hub", {{"config", (dir / "hub.json").string()}, {"dds", hub}}},
               {"agents", json::array({{{"robot", 1}, {"config", (dir / "agent.json").string()}, {"dds", agent}}})}};
     std::ofstream(dir / "run.json") << c.dump(2);
@@ -115,6 +125,37 @@ TEST(Distributed, LockstepRunsAreIdentical) {
   }
 }
 
+// The world's lockstep_command_delay_steps: 1 (the configs' setting, every other test here)
+// applies the answer to the previous step's joint state, 0 the answer to the step's own. Both
+// reach the goal; the runs differ, so the setting takes effect.
+TEST(Distributed, LockstepWithAndWithoutTheCommandDelayReachesTheGoal) {
+  ProcessHarness h;
+  std::string csv[2];
+  for (int delay : {0, 1}) {
+    RunSpec run;
+    run.command_delay = delay;
+    const std::string tag = "delay" + std::to_string(delay);
+    auto& l = launch(h, run.write(h, tag), tag);
+    const auto e = l.waitExit(300s);
+    ASSERT_TRUE(e.has_value()) << l.diagnostics();
+    EXPECT_TRUE(e->exited && e->code == 0) << l.diagnostics();
+    const json r = readJson(h.dir() / tag / "out" / "robot_agent_1.result.json");
+    const json sim = readJson(h.dir() / tag / "out" / "sim_world.result.json");
+    ASSERT_TRUE(r.is_object() && sim.is_object()) << l.diagnostics();
+    EXPECT_EQ(sim["lockstep_command_delay_steps"], delay);
+    EXPECT_EQ(sim["lockstep_unanswered_steps"], 0);
+    EXPECT_LE(r["final_position_error_m"].get<double>(), 0.005);
+    EXPECT_LE(r["final_orientation_error"].get<double>(), 0.01);
+    csv[delay] = readFile(h.dir() / tag / "out" / "robot_agent_1.csv");
+    std::printf("[delay %d] |e_p(t_f)| %.3f mm, |e_xi(t_f)| %.5f, %.2fx real time\n", delay,
+                1e3 * r["final_position_error_m"].get<double>(), r["final_orientation_error"].get<double>(),
+                sim["real_time_factor"].get<double>());
+  }
+  ASSERT_GT(csv[0].size(), 10000U);
+  EXPECT_NE(csv[0], csv[1]) << "the command delay changed nothing";
+  EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+}
+
 class DistributedSignal : public ::testing::TestWithParam<int> {};
 
 TEST_P(DistributedSignal, LeavesNoProcessBehind) {
@@ -144,7 +185,8 @@ INSTANTIATE_TEST_SUITE_P(Launcher, DistributedSignal, ::testing::Values(SIGINT, 
 TEST(Distributed, AKilledAgentIsNamedAndItsRobotHeld) {
   ProcessHarness h;
   RunSpec run;
-  run.duration = 6.0;
+  // Long enough that the kill lands mid-run: one robot in lockstep runs at 5-8x real time.
+  run.duration = 20.0;
   run.agent_failure = "continue";
   auto& l = launch(h, run.write(h, "kill"), "kill");
   ASSERT_TRUE(l.waitForOutput("robot 1: goal", 120s)) << l.diagnostics();
@@ -163,7 +205,7 @@ TEST(Distributed, AKilledAgentIsNamedAndItsRobotHeld) {
   EXPECT_EQ(s["failed_process"], "robot_agent_1");
   const json sim = readJson(h.dir() / "kill" / "out" / "sim_world.result.json");
   ASSERT_TRUE(sim.is_object()) << l.diagnostics();
-  EXPECT_EQ(sim["steps"], 6000) << "sim_world went on to the end of the run";
+  EXPECT_EQ(sim["steps"], 20000) << "sim_world went on to the end of the run";
   EXPECT_TRUE(sim["robots"][0]["held"].get<bool>()) << sim.dump(2);
   std::printf("agent killed; sim_world held robot 1 from step %lld\n", sim["robots"][0]["held_at_step"].get<long long>());
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());

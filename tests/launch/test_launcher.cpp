@@ -3,6 +3,7 @@
 // the run (exit code, signal), SIGINT / SIGTERM / SIGKILL to the launcher, bad configs.
 // Every check that a process is gone reads /proc. Timeouts are generous and nothing is timed.
 
+#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "process_harness.hpp"
+#include "read_files.hpp"
 
 namespace rhid::test {
 namespace {
@@ -137,6 +139,40 @@ TEST(Launcher, RunsSimHubAndTwoAgentsToTheEndAndPasses) {
   EXPECT_EQ(s["robots"][0]["states"][0]["name"], "approach_object");
   EXPECT_EQ(s["robots"][0]["states"][0]["settle_time"], 0.97);
   EXPECT_TRUE(fs::exists(h.dir() / "run" / "launcher.log"));
+  EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+}
+
+TEST(Launcher, SimWorldOwnCpuPinsSimWorldApartFromTheOthers) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  ASSERT_EQ(sched_getaffinity(0, sizeof allowed, &allowed), 0);
+  std::vector<int> cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+  if (cpus.size() < 2) GTEST_SKIP() << "needs 2 CPUs, this process may use " << cpus.size();
+  ProcessHarness h;
+  RunSpec run;
+  run.sim = {{"wait_for_readers", 4}};
+  for (auto& a : run.agents) a = {{"result", agentResult(true)}};
+  run.hub = {{"result", {{"passed", true}}}};
+  run.extra = {{"sim_world_own_cpu", true}};
+  auto& l = startLauncher(h, run.write(h));
+  const auto e = l.waitExit(180s);
+  ASSERT_TRUE(e.has_value() && e->success()) << l.diagnostics();
+  auto list = [](const std::vector<int>& v) {
+    std::string s;
+    for (int c : v) {
+      if (!s.empty()) s += ',';
+      s += std::to_string(c);
+    }
+    return s + "\n";
+  };
+  const std::string sim_cpu = list({cpus.back()}), others = list({cpus.begin(), cpus.end() - 1});
+  EXPECT_EQ(readFile(h.dir() / "run" / "sim_world.cpus"), sim_cpu);
+  for (const char* name : {"hub", "robot_agent_1", "robot_agent_2"})
+    EXPECT_EQ(readFile(h.dir() / "run" / (std::string(name) + ".cpus")), others) << name;
+  const std::string log = readFile(h.dir() / "run" / "launcher.log");
+  EXPECT_NE(log.find("sim_world_own_cpu: sim_world on CPU " + std::to_string(cpus.back())), std::string::npos) << log;
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
 }
 
@@ -416,6 +452,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadConfig{"DuplicateRobot", [](json& c) { c["agents"][1]["robot"] = 1; }, "/agents/1/robot",
                   "not used by another agent"},
         BadConfig{"DomainOutOfRange", [](json& c) { c["domain"] = 500; }, "/domain", "0..230 or \"auto\""},
+        BadConfig{"OwnCpuNotABoolean", [](json& c) { c["sim_world_own_cpu"] = "yes"; }, "/sim_world_own_cpu",
+                  "true or false"},
         BadConfig{"NegativeDuration", [](json& c) { c["duration"] = -1; }, "/duration", "a number > 0"},
         BadConfig{"NotExecutable", [](json& c) { c["hub"]["executable"] = "hub.behaviour.json"; },
                   "/hub/executable", "not executable"},

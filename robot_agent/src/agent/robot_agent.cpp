@@ -222,8 +222,15 @@ int main(int argc, char** argv) {
     std::uint64_t last_step = 0;
     std::int64_t last_stamp = -1;
     bool first = true, finished = false;
-    msg::ActuatorCommand cmd{};
+    msg::ActuatorCommand cmd{}, prev_cmd{};  // the answers to the last two steps
     cmd.robot_id = robot_id;
+    prev_cmd.robot_id = robot_id;
+    prev_cmd.step = std::numeric_limits<std::uint64_t>::max();
+    // Lockstep: joint states taken but not answered yet, oldest first (sim_world's one-step
+    // command delay lets it publish step k+1 before this agent has answered step k).
+    // A fixed buffer (no heap in the loop): the reader keeps 4 per robot in lockstep.
+    std::array<msg::JointState, 8> unanswered{};
+    std::size_t num_unanswered = 0;
     std::uint32_t gripper_seq = 0;
     bool gripper_closed = false;
     long deadline_misses = 0, computed = 0;
@@ -352,7 +359,8 @@ int main(int argc, char** argv) {
     bool sim_seen = false, sim_gone = false;
     auto last_peer_check = Clock::now();
     auto last_status_write = Clock::now();
-    while (!finished && !process::stopRequested()) {
+    // The run ends with sim_world's last clock; joint states taken before it are still answered.
+    while ((!finished || num_unanswered > 0) && !process::stopRequested()) {
       // sim_world gone without ending the run (its clock writer lost liveliness).
       if (Clock::now() - last_peer_check > 100ms) {
         last_peer_check = Clock::now();
@@ -367,12 +375,33 @@ int main(int argc, char** argv) {
           break;
         }
       }
-      // The next joint state of this robot.
+      // The next joint state of this robot: in lockstep every step in order, in real time the newest.
       std::optional<msg::JointState> js;
       batch.clear();
       states.take(batch);
-      for (const auto& s : batch)
-        if (s.robot_id == robot_id && (!js || s.step >= js->step)) js = s;
+      if (mode == dds::RunMode::Lockstep) {
+        for (const auto& s : batch) {
+          if (s.robot_id != robot_id) continue;
+          const auto end = unanswered.begin() + static_cast<std::ptrdiff_t>(num_unanswered);
+          const auto at = std::find_if(unanswered.begin(), end, [&](const msg::JointState& u) { return u.step >= s.step; });
+          if (at != end && at->step == s.step) continue;  // a re-sent step already waiting
+          if (num_unanswered == unanswered.size()) {
+            throw Error("lockstep: more than " + std::to_string(unanswered.size()) + " joint states of robot " +
+                        std::to_string(robot_id) + " waiting to be answered");
+          }
+          std::move_backward(at, end, end + 1);
+          *at = s;
+          ++num_unanswered;
+        }
+        if (num_unanswered > 0) {
+          js = unanswered[0];
+          std::move(unanswered.begin() + 1, unanswered.begin() + static_cast<std::ptrdiff_t>(num_unanswered), unanswered.begin());
+          --num_unanswered;
+        }
+      } else {
+        for (const auto& s : batch)
+          if (s.robot_id == robot_id && (!js || s.step >= js->step)) js = s;
+      }
       sim_clock.takeEach([&](const msg::SimClock& c) { finished = finished || c.finished; });
       if (!js) {
         if (first && Clock::now() - start_wait > std::chrono::duration<double>(cfg.peer_timeout_s)) {
@@ -384,7 +413,9 @@ int main(int argc, char** argv) {
         continue;
       }
       if (!first && js->step <= last_step) {
-        if (js->step == last_step) commands.write(cmd);  // sim_world re-sent the step: answer again
+        // sim_world re-sent a step: answer again.
+        if (js->step == last_step) commands.write(cmd);
+        else if (js->step == prev_cmd.step) commands.write(prev_cmd);
         continue;
       }
       if (!first && js->step > last_step + 1) deadline_misses += static_cast<long>(js->step - last_step - 1);
@@ -468,6 +499,7 @@ int main(int argc, char** argv) {
       }
       const ControlOutput& out = controller->step(t, q, qd, &measured);
       task->after(t_ns, out, measured);
+      prev_cmd = cmd;
       cmd.step = js->step;
       cmd.stamp_ns = js->stamp_ns;
       cmd.gripper_command_seq = gripper_seq;

@@ -176,6 +176,7 @@ LaunchConfig loadLaunchConfig(const fs::path& file_in) {
     dc.finish();
   }
   if (root.has("monitor_dds")) c.monitor_vendor = vendorOf(root, "monitor_dds");
+  if (root.has("sim_world_own_cpu")) c.sim_world_own_cpu = root.boolean("sim_world_own_cpu");
   if (root.has("agent_failure")) c.continue_on_agent_failure = root.choice("agent_failure", {"teardown", "continue"}) == "continue";
 
   c.sim_world = readProcess(root.object("sim_world"), Role::SimWorld, base);

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/signalfd.h>
@@ -216,6 +217,23 @@ void Launch::startAll() {
     a.insert(a.end(), {"--ready-fd", std::to_string(kChildReadyFd)});
     children_.push_back(std::move(ch));
   }
+  // CPU affinity: sim_world alone on the last allowed CPU, the others on the rest.
+  std::vector<int> sim_cpus, other_cpus;
+  if (c_.sim_world_own_cpu) {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    std::vector<int> cpus;
+    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0)
+      for (int c = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+    if (cpus.size() >= 2) {
+      sim_cpus = {cpus.back()};
+      other_cpus.assign(cpus.begin(), cpus.end() - 1);
+      log_->info("sim_world_own_cpu: sim_world on CPU {}, the other processes on the other {}", cpus.back(), other_cpus.size());
+    } else {
+      log_->warn("sim_world_own_cpu: the launcher may use {} CPU(s), at least 2 are needed: nothing pinned", cpus.size());
+    }
+  }
   for (auto& ch : children_) {
     const int console = open(ch.console.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_APPEND, 0644);
     if (console < 0) throw Error(ch.console.string() + ": cannot create (" + std::string(strerror(errno)) + ")");
@@ -227,6 +245,7 @@ void Launch::startAll() {
     so.stderr_fd = console;
     so.ready_fd = ready.write_fd;
     so.parent_death_signal = SIGKILL;
+    so.cpus = ch.entry->role == Role::SimWorld ? sim_cpus : other_cpus;
     try {
       ch.pid = spawn(so);
     } catch (const SpawnError& e) {

@@ -2,6 +2,7 @@
 
 #include <dirent.h>
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <string.h>
 #include <sys/prctl.h>
@@ -37,6 +38,12 @@ std::string errnoText(int err) { return std::string(strerror(err)); }
     _exit(127);
   };
   if (setpgid(0, 0) != 0) fail(errno);
+  if (!o.cpus.empty()) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    for (int c : o.cpus) CPU_SET(c, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0) fail(errno);
+  }
   if (o.parent_death_signal > 0) {
     if (prctl(PR_SET_PDEATHSIG, o.parent_death_signal) != 0) fail(errno);
     // The parent may have died between fork and prctl: then nobody would signal us.

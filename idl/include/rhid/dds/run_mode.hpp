@@ -1,10 +1,12 @@
 #pragma once
 // Topic QoS for a run's clock mode. Real time: the project's profiles as they are. Lockstep:
 // no deadlines, leases of at least 2 s (qos::forLockstep), and the 1 kHz and 120 Hz streams
-// made reliable: in lockstep every producer waits for its consumers, so the newest sample per
-// key is never overwritten before it is taken, and a lost best-effort sample would stall the
-// run. Every process of a run must use the same mode (the launcher passes it to sim_world and
+// made reliable and 4 deep per key: a lost best-effort sample would stall the run, and with
+// sim_world's one-step command delay (WorldFile::lockstep_command_delay_steps) the joint
+// states of two steps can wait for an agent, and the commands of two steps for sim_world. Every process of a run must use the same mode (the launcher passes it to sim_world and
 // checks that the hub's and the agents' config files say the same).
+
+#include <algorithm>
 
 #include "rhid/dds/participant.hpp"
 
@@ -20,6 +22,7 @@ TopicSpec runTopic(RunMode mode) {
     if (spec.qos.reliability == Reliability::BestEffort) {
       spec.qos.reliability = Reliability::Reliable;
       spec.qos.heartbeat_period = std::chrono::milliseconds(100);
+      spec.qos.depth = std::max(spec.qos.depth, 4);
     }
   }
   return spec;

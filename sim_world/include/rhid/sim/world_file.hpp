@@ -54,6 +54,9 @@ struct WorldFile {
   double command_timeout_s = 0.05;   // real time: hold a robot whose commands are older
   double agent_timeout_s = 5.0;      // lockstep: hold a robot whose agent stops answering
   double peer_timeout_s = 30.0;      // start: report missing peers after this long
+  // Lockstep: 0, step k applies the agents' answers to step k's joint state; 1, their answers to
+  // step k-1's (step 0's for k = 0), so Bullet and the agents work at the same time.
+  int lockstep_command_delay_steps = 0;
   int solver_iterations = 50;
 };
 

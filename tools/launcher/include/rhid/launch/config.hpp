@@ -41,6 +41,9 @@ struct LaunchConfig {
   // "continue" reports it, lets sim_world hold that robot and the others go on to the end, and
   // fails the run then.
   bool continue_on_agent_failure = false;
+  // sim_world on a CPU of its own (the last one the launcher may use), every other process on
+  // the rest; needs at least 2 CPUs, else nothing is pinned (logged). Default false.
+  bool sim_world_own_cpu = false;
   ProcessEntry sim_world;
   ProcessEntry hub;
   std::vector<ProcessEntry> agents;

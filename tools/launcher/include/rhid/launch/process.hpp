@@ -57,6 +57,7 @@ struct SpawnOptions {
   int stderr_fd = -1;                          // becomes the child's fd 2; -1: /dev/null
   int ready_fd = -1;                           // becomes the child's fd 3 (the ready pipe); -1: none
   int parent_death_signal = 9;                 // PR_SET_PDEATHSIG (SIGKILL); 0: none
+  std::vector<int> cpus;                       // CPU affinity of the child; empty: the parent's
 };
 
 // The fd number the ready pipe has in the child.
