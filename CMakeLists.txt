@@ -15,7 +15,45 @@ option(RHID_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(RHID_BUILD_TESTS "Build the test suite" ON)
 option(RHID_BUILD_BENCH "Build the benchmarks" ON)
 
-# No native-architecture flags: Debian's KDL/Eigen builds crash with them and binaries must run elsewhere.
+# Instruction set. AUTO (default): x86-64-v3 (AVX2, FMA, BMI2; x86 CPUs since 2013-2015) when
+# the compiler takes -march=x86-64-v3 and the build machine runs it, else the distribution's
+# baseline. Binaries built with it do not run on a CPU without AVX2/FMA: set OFF to build for one.
+# Every unit gets EIGEN_MAX_ALIGN_BYTES=16 with it, the alignment Debian's Eigen-using libraries
+# (KDL) were built with; without that, objects passed across the two crash (AVX aligns to 32).
+# -march=native is not offered: it would also enable AVX-512, which measured slower here.
+set(RHID_X86_64_V3 AUTO CACHE STRING "Build for x86-64-v3 (AVX2/FMA): AUTO, ON or OFF")
+set_property(CACHE RHID_X86_64_V3 PROPERTY STRINGS AUTO ON OFF)
+set(rhid_v3 OFF)
+if(RHID_X86_64_V3 STREQUAL "ON")
+  set(rhid_v3 ON)
+elseif(RHID_X86_64_V3 STREQUAL "AUTO" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+  check_cxx_source_runs("
+    int main() {
+      __builtin_cpu_init();
+      return __builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\") &&
+             __builtin_cpu_supports(\"bmi2\") ? 0 : 1;
+    }" RHID_HOST_RUNS_X86_64_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  set(rhid_v3 ${RHID_HOST_RUNS_X86_64_V3})
+elseif(NOT RHID_X86_64_V3 MATCHES "^(AUTO|OFF)$")
+  message(FATAL_ERROR "RHID_X86_64_V3: expected AUTO, ON or OFF, got '${RHID_X86_64_V3}'")
+endif()
+if(rhid_v3)
+  add_compile_options(-march=x86-64-v3)
+  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16)
+  # g++ 12 then reports Eigen's AVX loads over a 3-vector (a 4-wide packet of which the code uses
+  # 3 lanes, Eigen's own partial-packet handling) as -Warray-bounds; seen in world.cpp and
+  # hqp_controller.cpp, none in project code.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wno-array-bounds>)
+  endif()
+  message(STATUS "RHID: building for x86-64-v3 (AVX2/FMA), EIGEN_MAX_ALIGN_BYTES=16")
+else()
+  message(STATUS "RHID: building for the baseline instruction set (RHID_X86_64_V3=${RHID_X86_64_V3})")
+endif()
+
 set(RHID_WARNINGS -Wall -Wextra)
 if(RHID_WERROR)
   list(APPEND RHID_WARNINGS -Werror)
