@@ -20,7 +20,8 @@ option(RHID_BUILD_BENCH "Build the benchmarks" ON)
 # baseline. Binaries built with it do not run on a CPU without AVX2/FMA: set OFF to build for one.
 # Every unit gets EIGEN_MAX_ALIGN_BYTES=16 with it, the alignment Debian's Eigen-using libraries
 # (KDL) were built with; without that, objects passed across the two crash (AVX aligns to 32).
-# -march=native is not offered: it would also enable AVX-512, which measured slower here.
+# No native-architecture build (every extension of this CPU): it adds AVX-512, which measured
+# slower here.
 set(RHID_X86_64_V3 AUTO CACHE STRING "Build for x86-64-v3 (AVX2/FMA): AUTO, ON or OFF")
 set_property(CACHE RHID_X86_64_V3 PROPERTY STRINGS AUTO ON OFF)
 set(rhid_v3 OFF)
