@@ -1,9 +1,9 @@
 #include "rhid/sim/dds_sim.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <array>
 #include <deque>
 #include <fstream>
 #include <limits>
