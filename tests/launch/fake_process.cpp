@@ -26,7 +26,6 @@
 // the real ones: sim_world (when --clock is given), robot_agent_<id> (--robot), else hub. At
 // start it writes the CPUs it may run on to <out>/<name>.cpus ("0,1").
 
-#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -213,15 +212,11 @@ int main(int argc, char** argv) {
   const fs::path result_file = fs::path(out) / (name + ".result.json");
   {
     // The CPUs it may run on, for the launcher's affinity test: <out>/<name>.cpus, "0,1".
-    cpu_set_t set;
-    CPU_ZERO(&set);
     std::string cpus;
-    if (sched_getaffinity(0, sizeof set, &set) == 0)
-      for (int c = 0; c < CPU_SETSIZE; ++c)
-        if (CPU_ISSET(c, &set)) {
-          if (!cpus.empty()) cpus += ',';
-          cpus += std::to_string(c);
-        }
+    for (int c : rhid::launch::allowedCpus()) {
+      if (!cpus.empty()) cpus += ',';
+      cpus += std::to_string(c);
+    }
     std::ofstream(fs::path(out) / (name + ".cpus")) << cpus << '\n';
   }
   auto writeResult = [&](nlohmann::json r) { std::ofstream(result_file) << r.dump(2) << '\n'; };

@@ -3,7 +3,6 @@
 // the run (exit code, signal), SIGINT / SIGTERM / SIGKILL to the launcher, bad configs.
 // Every check that a process is gone reads /proc. Timeouts are generous and nothing is timed.
 
-#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -143,12 +142,7 @@ TEST(Launcher, RunsSimHubAndTwoAgentsToTheEndAndPasses) {
 }
 
 TEST(Launcher, SimWorldOwnCpuPinsSimWorldApartFromTheOthers) {
-  cpu_set_t allowed;
-  CPU_ZERO(&allowed);
-  ASSERT_EQ(sched_getaffinity(0, sizeof allowed, &allowed), 0);
-  std::vector<int> cpus;
-  for (int c = 0; c < CPU_SETSIZE; ++c)
-    if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+  const std::vector<int> cpus = launch::allowedCpus();
   if (cpus.size() < 2) GTEST_SKIP() << "needs 2 CPUs, this process may use " << cpus.size();
   ProcessHarness h;
   RunSpec run;

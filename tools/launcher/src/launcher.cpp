@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <poll.h>
-#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/signalfd.h>
@@ -220,12 +219,7 @@ void Launch::startAll() {
   // CPU affinity: sim_world alone on the last allowed CPU, the others on the rest.
   std::vector<int> sim_cpus, other_cpus;
   if (c_.sim_world_own_cpu) {
-    cpu_set_t allowed;
-    CPU_ZERO(&allowed);
-    std::vector<int> cpus;
-    if (sched_getaffinity(0, sizeof allowed, &allowed) == 0)
-      for (int c = 0; c < CPU_SETSIZE; ++c)
-        if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+    const std::vector<int> cpus = allowedCpus();
     if (cpus.size() >= 2) {
       sim_cpus = {cpus.back()};
       other_cpus.assign(cpus.begin(), cpus.end() - 1);

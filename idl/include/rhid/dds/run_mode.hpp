@@ -3,7 +3,8 @@
 // no deadlines, leases of at least 2 s (qos::forLockstep), and the 1 kHz and 120 Hz streams
 // made reliable and 4 deep per key: a lost best-effort sample would stall the run, and with
 // sim_world's one-step command delay (WorldFile::lockstep_command_delay_steps) the joint
-// states of two steps can wait for an agent, and the commands of two steps for sim_world. Every process of a run must use the same mode (the launcher passes it to sim_world and
+// states of two steps can wait for an agent, and the commands of two steps for sim_world.
+// Every process of a run must use the same mode (the launcher passes it to sim_world and
 // checks that the hub's and the agents' config files say the same).
 
 #include <algorithm>

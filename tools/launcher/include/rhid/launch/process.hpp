@@ -107,4 +107,7 @@ std::string commandLine(pid_t pid);
 // Last `lines` lines of a text file (empty if missing).
 std::string tailOfFile(const std::filesystem::path& file, std::size_t lines);
 
+// The CPUs this process may run on (sched_getaffinity), ascending; empty if it cannot be read.
+std::vector<int> allowedCpus();
+
 }  // namespace rhid::launch
