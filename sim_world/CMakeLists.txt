@@ -12,7 +12,7 @@ rhid_target_defaults(rhid_sim)
 # Single-process experiments (controller + plant) and the sim_world executable.
 add_library(rhid_scenario STATIC src/scenario.cpp)
 target_include_directories(rhid_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(rhid_scenario PUBLIC rhid_sim rhid_control)
+target_link_libraries(rhid_scenario PUBLIC rhid_sim rhid_control PRIVATE rhid_mission)
 rhid_target_defaults(rhid_scenario)
 
 # The world of a distributed run on DDS.

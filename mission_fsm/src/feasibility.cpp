@@ -47,27 +47,60 @@ TbgPeaks tbgPeaks(int order) {
 HeightRange reachableHeights(const Model& model) {
   Data data(model);
   const int ee = model.frameIndex("end_effector");
-  HeightRange r{1e300, -1e300};
   // Joints 1 (yaw) and 5 (roll about the tool axis) do not change the height of the tool
-  // origin; sweep the three pitch joints on a grid.
+  // origin; the three pitch joints are swept on a grid, and the lowest and the highest point
+  // are then refined by a pattern search within the joint limits (the grid alone misses an
+  // extremum between its points by up to a millimetre).
+  const int idx[3] = {kNumBaseDof + 1, kNumBaseDof + 2, kNumBaseDof + 3};
   const int n = 24;
   VecN q = VecN::Zero();
   for (int i = kNumBaseDof; i < kNv; ++i) q[i] = 0.5 * (model.limits[i].lower + model.limits[i].upper);
+  auto height = [&](const VecN& x) {
+    forwardKinematics(model, data, x);
+    return framePose(model, data, ee).p.z();
+  };
+  HeightRange r{1e300, -1e300};
+  VecN q_min = q, q_max = q;
   for (int a = 0; a <= n; ++a)
     for (int b = 0; b <= n; ++b)
       for (int c = 0; c <= n; ++c) {
-        const int idx[3] = {kNumBaseDof + 1, kNumBaseDof + 2, kNumBaseDof + 3};
         const int s[3] = {a, b, c};
         for (int k = 0; k < 3; ++k) {
           const JointLimits& l = model.limits[idx[k]];
           q[idx[k]] = l.lower + (l.upper - l.lower) * s[k] / n;
         }
-        forwardKinematics(model, data, q);
-        const double z = framePose(model, data, ee).p.z();
-        r.min = std::min(r.min, z);
-        r.max = std::max(r.max, z);
+        const double z = height(q);
+        if (z < r.min) r.min = z, q_min = q;
+        if (z > r.max) r.max = z, q_max = q;
       }
+  for (const double sign : {1.0, -1.0}) {  // +1: refine the highest point, -1: the lowest
+    VecN x = sign > 0 ? q_max : q_min;
+    double best = sign * height(x);
+    double step = 0.0;
+    for (int k = 0; k < 3; ++k) step = std::max(step, (model.limits[idx[k]].upper - model.limits[idx[k]].lower) / n);
+    while (step > 1e-7) {
+      bool improved = false;
+      for (int k = 0; k < 3; ++k)
+        for (const double d : {step, -step}) {
+          VecN y = x;
+          const JointLimits& l = model.limits[idx[k]];
+          y[idx[k]] = std::clamp(x[idx[k]] + d, l.lower, l.upper);
+          const double v = sign * height(y);
+          if (v > best) best = v, x = y, improved = true;
+        }
+      if (!improved) step *= 0.5;
+    }
+    (sign > 0 ? r.max : r.min) = sign * best;
+  }
   return r;
+}
+
+std::string heightProblem(const HeightRange& range, double z, double floor_height) {
+  if (z < floor_height) return "target below the floor (z = " + num(z, 3) + " m)";
+  if (z < range.min - kHeightTolerance || z > range.max + kHeightTolerance)
+    return "unreachable height z = " + num(z, 3) + " m (the end effector reaches " + num(range.min, 3) + " to " +
+           num(range.max, 3) + " m)";
+  return "";
 }
 
 namespace {
@@ -346,12 +379,10 @@ FeasibilityReport checkFeasibility(const Mission& mission, const std::vector<con
     row.rotation = st.regulates_orientation ? rotationError(pr.ee.R, target.R).norm() : 0.0;
     row.peak_speed = peaks.dh1 * row.distance / row.t_d;
     row.peak_accel = peaks.ddh1 * row.distance / (row.t_d * row.t_d);
-    const HeightRange& hr = heights[ev.robot];
-    if (target.p.z() < o.floor_height)
-      addReason(row, "target below the floor (z = " + num(target.p.z(), 3) + " m)");
-    if (target.p.z() < hr.min - 1e-9 || target.p.z() > hr.max + 1e-9)
-      addReason(row, "unreachable height z = " + num(target.p.z(), 3) + " m (the end effector reaches " + num(hr.min, 3) +
-                         " to " + num(hr.max, 3) + " m)");
+    if (const std::string why = heightProblem(heights[ev.robot], target.p.z(), o.floor_height); !why.empty()) {
+      addReason(row, why);
+      row.out_of_reach = true;
+    }
     const ReachResult ik = solveReach(model, pr.q, target, st.regulates_orientation, robot.start_q, o);
     if (!ik.converged) {
       addReason(row, "no configuration within the joint limits reaches the target (closest: " + num(ik.position_error, 3) +

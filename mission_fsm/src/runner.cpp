@@ -5,6 +5,7 @@
 
 #include "rhid/common/error.hpp"
 #include "rhid/control/rhid_controller.hpp"
+#include "rhid/mission/feasibility.hpp"
 
 namespace rhid::mission {
 
@@ -99,6 +100,7 @@ namespace {
 constexpr std::string_view kNoteGuardHold = "guard timeout: holding";
 constexpr std::string_view kNoteGuardAbort = "guard timeout: aborted";
 constexpr std::string_view kNoteTargetMissing = "target frame not received within t_w of the state's t_0: holding";
+constexpr std::string_view kNoteOutOfReach = "target above or below every height the end effector reaches: holding";
 constexpr std::string_view kNoteSkipped = "skipped: the clock passed its window before it could run";
 constexpr std::string_view kNoteNotRun = "not run: the mission stopped in an earlier state";
 constexpr std::string_view kNoteNotSettled = "errors did not settle under the tolerances";
@@ -119,6 +121,9 @@ MissionRunner::MissionRunner(const Mission& mission, std::string_view robot_id, 
       controller_(controller),
       options_(options) {
   if (options_.tick <= 0) throw Error("mission runner: the tick must be > 0");
+  const HeightRange reach = reachableHeights(model);
+  reach_min_ = reach.min;
+  reach_max_ = reach.max;
   for (int i = kNumBaseDof; i < kNv; ++i) {
     const JointLimits& l = model.limits[i];
     if (robot_.start_q[i] < l.lower || robot_.start_q[i] > l.upper)
@@ -214,6 +219,12 @@ bool MissionRunner::startState(MissionTime t, const FrameInputs& frames) {
     const int f = s.target.frame;
     if (f < 0 || f >= frames.size() || !frames.valid(f)) return false;
     const Pose target = applyOffset(frames.pose(f), s.target.offset);
+    if (!(target.p.z() >= reach_min_ - kHeightTolerance && target.p.z() <= reach_max_ + kHeightTolerance)) {
+      // No base pose and no arm configuration reaches it (the controller would chase it into
+      // a singularity): keep regulating the last goal.
+      stop(Phase::kHolding, Health::kHold, kNoteOutOfReach, t);
+      return true;
+    }
     EndEffectorGoal goal;
     goal.position = true;
     goal.p = target.p;
@@ -341,7 +352,9 @@ const TickOutput& MissionRunner::tick(MissionTime t, const FrameInputs& frames, 
   if (!started_) {
     int timed_out = -1;
     if (guardsMet(peers, &timed_out, t)) {
-      if (!startState(t, frames)) {
+      const bool started = startState(t, frames);
+      if (finished()) return out_;  // the target was out of reach: holding
+      if (!started) {
         // The target frame has not been received (yet): wait for it like a guard, at most the
         // state's t_w (its slack in the schedule); still missing then, hold.
         const StateSpec& s = *states_[current_].spec;

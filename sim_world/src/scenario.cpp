@@ -9,6 +9,7 @@
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
 #include "rhid/control/tasks/orientation_task.hpp"
+#include "rhid/mission/feasibility.hpp"
 #include "rhid/model/base_kinematics.hpp"
 #include "rhid/sim/world.hpp"
 
@@ -147,6 +148,14 @@ Scenario loadScenario(const std::filesystem::path& file) {
   } else {
     s.goal.orientation = true;
     s.goal.R = readOrientation(goal);
+  }
+  // A goal the arm cannot reach from any base pose (above or below its heights, or under the
+  // floor) is refused here: the controller would chase it into a singularity.
+  {
+    const Model nominal = loadModel(s.urdf, loadParameters(s.nominal));
+    if (const std::string why = mission::heightProblem(mission::reachableHeights(nominal), s.goal.p.z(), 0.0);
+        !why.empty())
+      goal.fail("position", "a position the end effector can reach; " + why);
   }
   goal.finish();
 

@@ -208,6 +208,42 @@ TEST_F(ConfigErrors, AgentTaskAndMissionTogether) {
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/task", "exactly one of");
 }
 
+// Targets out of the arm's reach: the youBot's end effector reaches heights of -0.087 to
+// 0.727 m whatever the base does; a goal at 0.95 m is refused at load, not chased.
+TEST_F(ConfigErrors, ScenarioGoalAboveTheReach) {
+  json sc = readJson(kSource / "configs/scenarios/exp1_a.json");
+  for (const char* k : {"urdf", "nominal", "true"})
+    sc["robot"][k] = (kSource / "configs/scenarios" / sc["robot"][k].get<std::string>()).lexically_normal().string();
+  sc["goal"]["position"][2] = 0.95;
+  const fs::path f = write("scenario.json", sc);
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,
+              "/goal/position", "unreachable height z = 0.950 m (the end effector reaches -0.087 to 0.727 m)");
+}
+
+TEST_F(ConfigErrors, AgentTaskGoalAboveTheReach) {
+  const fs::path f = agent([](json& a) {
+    a.erase("mission");
+    a["task"] = {{"goal", {{"position", {1, 0, 0.95}}, {"orientation", false}}},
+                 {"t_f", 5.0},
+                 {"start_s", 0.0},
+                 {"acceptance", {{"final_position_error_m", 0.005}}}};
+  });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/task/goal/position", "unreachable height z = 0.950 m");
+}
+
+TEST_F(ConfigErrors, AgentMissionTargetAboveTheReach) {
+  // The shipped mission with robot 1's first target (the bar, 0.335 m up) raised by 1 m.
+  const fs::path mission_src = kSource / "configs/missions/pick_and_place.json";
+  json m = readJson(mission_src);
+  for (auto& [id, robot] : m["robots"].items())
+    robot["urdf"] = (mission_src.parent_path() / robot["urdf"].get<std::string>()).lexically_normal().string();
+  m["robots"]["robot1"]["states"][0]["target"]["xyz"][2] = 1.045;
+  const fs::path mission_file = write("mission.json", m);
+  const fs::path f = agent([&](json& a) { a["mission"] = mission_file.string(); });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), mission_file, "/robots/robot1/states/0/target",
+              "(state A) unreachable height z = 1.335 m");
+}
+
 TEST_F(ConfigErrors, HubRepeatedKey) {
   const fs::path f = dir_ / "hub.json";
   json h = readJson(kExp5 / "hub.json");

@@ -85,9 +85,30 @@ TEST(MissionCheck, TargetsOutOfTheWorkspaceAreNamed) {
   const StateCheck& d = row(r, "robot1", "D");
   EXPECT_FALSE(d.feasible);
   EXPECT_NE(d.reason.find("unreachable height z = 1.200 m (the end effector reaches"), std::string::npos) << d.reason;
+  EXPECT_TRUE(d.out_of_reach);
   const StateCheck& k = row(r, "robot2", "K");
   EXPECT_FALSE(k.feasible);
   EXPECT_NE(k.reason.find("target below the floor"), std::string::npos) << k.reason;
+  EXPECT_TRUE(k.out_of_reach);
+}
+
+TEST(MissionCheck, TheHighestReachIsTheArmStraightUp) {
+  // The pitch joints' grid is refined to the extremum: the highest point is the candle pose
+  // (every pitch link vertical), which lies between the grid's points. The candle's joint
+  // values are known to 4 decimals, a few mrad from straight: 1e-5 m below the top.
+  const Model model = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
+  Data data(model);
+  VecN candle;
+  candle << 0, 0, 0, 2.9496, 1.1345, -2.5482, 1.7890, 2.9234;
+  forwardKinematics(model, data, candle);
+  const double z_candle = framePose(model, data, model.frameIndex("end_effector")).p.z();
+  const HeightRange r = reachableHeights(model);
+  EXPECT_GE(r.max, z_candle);
+  EXPECT_LT(r.max - z_candle, 2e-5);
+  EXPECT_LT(r.min, -0.08);
+  EXPECT_EQ(heightProblem(r, r.max, 0.0), "");
+  EXPECT_NE(heightProblem(r, r.max + 1e-5, 0.0).find("unreachable height"), std::string::npos);
+  EXPECT_NE(heightProblem(r, -0.01, 0.0).find("below the floor"), std::string::npos);
 }
 
 TEST(MissionCheck, AnUnreachableOrientationIsFoundByTheInverseKinematics) {

@@ -452,6 +452,35 @@ TEST(MissionRunner, AMissingTargetFrameHoldsInsteadOfMovingSomewhere) {
   EXPECT_EQ(port.n, 0);
 }
 
+TEST(MissionRunner, ATargetMeasuredOutOfReachHoldsInsteadOfChasingIt) {
+  // The object is measured 1.2 m up (or 0.5 m under the floor) when state A starts: outside
+  // every height the arm reaches (-0.087 to 0.727 m), so no goal is sent and the robot holds;
+  // at its nominal place the goal goes out.
+  const Mission m = loadMission(test::exampleMissionPath());
+  std::vector<PeerStatus> peers = agreeablePeers(m);
+  for (const double z : {1.2, -0.5}) {
+    FrameInputs frames(m);
+    setNominalFrames(m, frames);
+    Pose up = frames.pose(frames.index("object"));
+    up.p.z() = z;
+    frames.set(frames.index("object"), up);
+    FakePort port;
+    MissionRunner r(m, "robot1", youbot(), port);
+    EXPECT_FALSE(r.tick(at(0), frames, peers).goal_set);
+    EXPECT_EQ(r.status().phase, Phase::kHolding) << "z " << z;
+    EXPECT_EQ(r.status().health, Health::kHold);
+    EXPECT_EQ(r.status().message, "target above or below every height the end effector reaches: holding");
+    EXPECT_EQ(port.n, 0);
+    EXPECT_TRUE(r.finished());
+  }
+  FrameInputs frames(m);
+  setNominalFrames(m, frames);
+  FakePort port;
+  MissionRunner r(m, "robot1", youbot(), port);
+  EXPECT_TRUE(r.tick(at(0), frames, peers).goal_set);
+  EXPECT_EQ(r.status().phase, Phase::kMoving);
+}
+
 TEST(MissionRunner, ATargetFrameThatArrivesLateStartsTheStateLate) {
   const Mission m = loadMission(test::exampleMissionPath());
   FrameInputs frames(m);

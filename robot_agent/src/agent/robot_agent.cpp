@@ -26,6 +26,7 @@
 #include "rhid/control/controller_config.hpp"
 #include "rhid/dds/run_mode.hpp"
 #include "rhid/model/pose_msg.hpp"
+#include "rhid/mission/feasibility.hpp"
 #include "rhid/mission/mission.hpp"
 #include "rhid/model/algorithms.hpp"
 
@@ -86,6 +87,12 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
       if (!goal.has("orientation") || goal.boolean("orientation")) goal.fail("quaternion_wxyz", "a goal orientation, or \"orientation\": false");
       t.goal.orientation = false;
     }
+    {
+      const Model model = loadModel(c.urdf, loadParameters(c.parameters));
+      if (const std::string why = mission::heightProblem(mission::reachableHeights(model), t.goal.p.z(), 0.0);
+          !why.empty())
+        goal.fail("position", "a position the end effector can reach; " + why);
+    }
     goal.finish();
     t.goal.t_f = task.positive("t_f");
     t.start_s = task.nonNegative("start_s");
@@ -141,6 +148,27 @@ int toControllerObstacles(const msg::ObstacleSet& set, int robot_id, std::array<
   return n;
 }
 
+// The mission's feasibility check (rhid_mission check) for this robot's states, at load: a
+// target no arm configuration reaches in height (or under the floor) is an error; the other
+// findings (speed and torque estimates, the rough inverse kinematics) are warnings.
+void refuseTargetsOutOfReach(const mission::Mission& m, int robot_id, spdlog::logger& log) {
+  const int index = [&] {
+    for (std::size_t i = 0; i < m.robots.size(); ++i)
+      if (m.robots[i].robot_id == robot_id) return static_cast<int>(i);
+    return -1;
+  }();
+  if (index < 0) return;  // MissionTask names the missing robot
+  const std::string& id = m.robots[index].id;
+  const mission::FeasibilityReport report = mission::checkFeasibility(m);
+  for (const mission::StateCheck& s : report.states) {
+    if (s.robot != id || s.feasible) continue;
+    if (s.out_of_reach)
+      throw Error(m.file.string() + ": /robots/" + id + "/states/" + std::to_string(m.robots[index].stateIndex(s.state)) +
+                  "/target: expected a target the end effector can reach, got (state " + s.state + ") " + s.reason);
+    log.warn("mission {}: state {}: {} (rhid_mission check)", m.file.string(), s.state, s.reason);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -165,6 +193,7 @@ int main(int argc, char** argv) {
       task = std::make_unique<agent::GoalTask>(*controller, *cfg.task);
     } else {
       mission = mission::loadMission(cfg.mission);
+      refuseTargetsOutOfReach(*mission, robot_id, *log);
       auto mt = std::make_unique<agent::MissionTask>(*mission, robot_id, model, static_cast<RhidController&>(*controller));
       mission_task = mt.get();
       task = std::move(mt);

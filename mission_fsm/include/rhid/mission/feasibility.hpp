@@ -51,6 +51,11 @@ struct HeightRange {
   double min = 0.0, max = 0.0;
 };
 HeightRange reachableHeights(const Model& model);
+// "" when a target at height z is inside the range and not below the floor, else why not
+// ("target below the floor (z = ...)" or "unreachable height z = ... m (the end effector
+// reaches ... to ... m)"). The range is met to kHeightTolerance.
+inline constexpr double kHeightTolerance = 1e-6;  // m
+std::string heightProblem(const HeightRange& range, double z, double floor_height);
 
 // The rough inverse kinematics used by the check.
 struct ReachResult {
@@ -78,6 +83,7 @@ struct StateCheck {
   std::string torque_limiter;
   double peak_torque = 0.0, torque_limit = 0.0;  // of the limiter (N m)
   bool feasible = true;
+  bool out_of_reach = false;         // the target's height is outside what the arm reaches, or below the floor
   std::string reason;                // why not (or a note), empty when nothing to say
 };
 

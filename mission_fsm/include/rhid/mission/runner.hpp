@@ -12,7 +12,9 @@
 //      step, attributed to the state that was active at t.
 // A state without a target issues nothing to the controller: its goal, TBG and integrators
 // keep running. Transitions are data (a table built at construction): window end -> next
-// state (or done), guard timeout -> hold or abort, target frame missing after t_w -> hold.
+// state (or done), guard timeout -> hold or abort, target frame missing after t_w -> hold,
+// a target (as sampled at the state's start) above or below every height the end effector
+// can reach -> hold.
 //
 // tick() and observe() do not allocate; status and summary strings are views into the Mission,
 // which must outlive the runner.
@@ -219,6 +221,7 @@ class MissionRunner {
   int robot_index_;
   ControllerPort& controller_;
   RunnerOptions options_;
+  double reach_min_ = 0.0, reach_max_ = 0.0;  // heights the end effector reaches (m)
   std::vector<State> states_;
   std::vector<Transition> transitions_;
   std::vector<StateSummary> summary_;
