@@ -92,20 +92,17 @@ void rneaBackward(const Model& model, Data& data, VecN& out, const VecN* qdd) {
   }
 }
 
-void gravityTerms(const Model& model, Data& data) {
+// g from the composite inertias (after compositeInertia): the gravity wrench of a subtree is
+// linear in its mass and first moment, so g_j = S_j . [h_c,j x a; m_c,j a] with a = -gravity,
+// without a second backward pass.
+void gravityFromComposites(const Model& model, Data& data) {
   const Vec3 a = -model.gravity;
-  for (int i = 0; i < kNv; ++i) {
-    data.f[i].head<3>() = data.h[i].cross(a);
-    data.f[i].tail<3>() = data.mass[i] * a;
-  }
-  for (int i = kNv - 1; i >= 0; --i) {
-    data.g[i] = data.S[i].dot(data.f[i]);
-    const int p = model.bodies[i].parent;
-    if (p >= 0) data.f[p] += data.f[i];
-  }
+  for (int j = 0; j < kNv; ++j)
+    data.g[j] = data.S[j].head<3>().dot(data.h_c[j].cross(a)) + data.mass_c[j] * data.S[j].tail<3>().dot(a);
 }
 
-void compositeInertia(const Model& model, Data& data) {
+// Subtree sums of mass, first moment and inertia (after worldInertias).
+void composites(const Model& model, Data& data) {
   data.mass_c = data.mass;
   data.h_c = data.h;
   data.I_c = data.I_O;
@@ -115,6 +112,11 @@ void compositeInertia(const Model& model, Data& data) {
     data.h_c[p] += data.h_c[i];
     data.I_c[p] += data.I_c[i];
   }
+}
+
+// CRBA from the composites.
+void compositeInertia(const Model& model, Data& data) {
+  composites(model, data);
   for (int j = kNv - 1; j >= 0; --j) {
     const Vec6 F = applyInertia(data.mass_c[j], data.h_c[j], data.I_c[j], data.S[j]);
     data.A(j, j) = data.S[j].dot(F) + model.armature[j];
@@ -228,7 +230,8 @@ const VecN& nonLinearEffects(const Model& model, Data& data, const VecN& q, cons
 const VecN& computeGeneralizedGravity(const Model& model, Data& data, const VecN& q) {
   forwardKinematics(model, data, q);
   worldInertias(model, data);
-  gravityTerms(model, data);
+  composites(model, data);
+  gravityFromComposites(model, data);
   return data.g;
 }
 
@@ -238,8 +241,8 @@ void computeAllTerms(const Model& model, Data& data, const VecN& q, const VecN& 
   const Vec6 a0 = gravityAcceleration(model);
   for (int i = 0; i < kNv; ++i) data.a[i] = data.a_bias[i] + a0;
   rneaBackward(model, data, data.b, nullptr);
-  gravityTerms(model, data);
   compositeInertia(model, data);
+  gravityFromComposites(model, data);
 }
 
 Pose framePose(const Model& model, const Data& data, int frame) {
