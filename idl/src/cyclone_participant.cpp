@@ -126,6 +126,25 @@ class CycloneParticipant final : public detail::ParticipantImpl,
 
   dds_entity_t handle() const { return participant_; }
 
+  // The entity a writer (reader) is created on: the participant (its implicit publisher or
+  // subscriber, the default partition) or the publisher (subscriber) of a named partition,
+  // one per name.
+  dds_entity_t endpointParent(const std::string& partition, bool writer) {
+    if (partition.empty()) return participant_;
+    std::lock_guard lock(m_);
+    auto& parents = writer ? publishers_ : subscribers_;
+    if (auto it = parents.find(partition); it != parents.end()) return it->second;
+    QosPtr q(dds_create_qos());
+    dds_qset_partition1(q.get(), partition.c_str());
+    const dds_entity_t e = writer ? dds_create_publisher(participant_, q.get(), nullptr)
+                                  : dds_create_subscriber(participant_, q.get(), nullptr);
+    if (e < 0)
+      throw Error("cyclone: cannot create the " + std::string(writer ? "publisher" : "subscriber") + " of partition '" +
+                  partition + "': " + retcode(e));
+    parents[partition] = e;
+    return e;
+  }
+
   dds_entity_t topic(TypeId type, const std::string& name) {
     std::lock_guard lock(m_);
     auto it = topics_.find(name);
@@ -154,6 +173,7 @@ class CycloneParticipant final : public detail::ParticipantImpl,
   dds_entity_t participant_ = 0;
   std::mutex m_;
   std::map<std::string, TopicEntry> topics_;
+  std::map<std::string, dds_entity_t> publishers_, subscribers_;  // by partition
 };
 
 detail::EndpointEvents& eventsOf(void* arg) { return *static_cast<detail::EndpointEvents*>(arg); }
@@ -176,7 +196,8 @@ class CycloneWriter final : public detail::WriterImpl {
                                                   void* arg) {
       eventsOf(arg).incompatibleQos(s.total_count, static_cast<int>(s.last_policy_id));
     });
-    writer_ = dds_create_writer(participant_->handle(), topic, makeQos(spec.qos, true).get(), l.get());
+    writer_ = dds_create_writer(participant_->endpointParent(spec.qos.partition, true), topic,
+                                makeQos(spec.qos, true).get(), l.get());
     if (writer_ < 0)
       throw Error("cyclone: cannot create a writer on '" + spec.name + "': " + retcode(writer_));
   }
@@ -231,7 +252,8 @@ class CycloneReader final : public detail::ReaderImpl {
                                                     void* arg) {
       eventsOf(arg).incompatibleQos(s.total_count, static_cast<int>(s.last_policy_id));
     });
-    reader_ = dds_create_reader(participant_->handle(), topic, makeQos(spec.qos, false).get(), l.get());
+    reader_ = dds_create_reader(participant_->endpointParent(spec.qos.partition, false), topic,
+                                makeQos(spec.qos, false).get(), l.get());
     if (reader_ < 0)
       throw Error("cyclone: cannot create a reader on '" + spec.name + "': " + retcode(reader_));
     waitset_ = dds_create_waitset(participant_->handle());

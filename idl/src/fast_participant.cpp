@@ -10,11 +10,13 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -142,8 +144,17 @@ class FastParticipant final : public detail::ParticipantImpl, public std::enable
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
 
-  fdds::Publisher* publisher() const { return publisher_; }
-  fdds::Subscriber* subscriber() const { return subscriber_; }
+  // The default-partition publisher (subscriber), or the one of a named partition, one per name.
+  fdds::Publisher* publisher(const std::string& partition) {
+    if (partition.empty()) return publisher_;
+    return ofPartition(publishers_, partition, fdds::PUBLISHER_QOS_DEFAULT, "publisher",
+                       [this](const fdds::PublisherQos& q) { return participant_->create_publisher(q); });
+  }
+  fdds::Subscriber* subscriber(const std::string& partition) {
+    if (partition.empty()) return subscriber_;
+    return ofPartition(subscribers_, partition, fdds::SUBSCRIBER_QOS_DEFAULT, "subscriber",
+                       [this](const fdds::SubscriberQos& q) { return participant_->create_subscriber(q); });
+  }
 
   fdds::Topic* topic(TypeId type, const std::string& name) {
     std::lock_guard lock(m_);
@@ -169,6 +180,18 @@ class FastParticipant final : public detail::ParticipantImpl, public std::enable
   std::unique_ptr<detail::ReaderImpl> createReader(TypeId type, const TopicSpec& topic) override;
 
  private:
+  template <class Entity, class EntityQos, class Create>
+  Entity* ofPartition(std::map<std::string, Entity*>& cache, const std::string& partition, EntityQos qos,
+                      const char* what, Create create) {
+    std::lock_guard lock(m_);
+    if (auto it = cache.find(partition); it != cache.end()) return it->second;
+    qos.partition().push_back(partition.c_str());
+    Entity* e = create(qos);
+    if (!e) throw Error(std::string("fast: cannot create the ") + what + " of partition '" + partition + "'");
+    cache[partition] = e;
+    return e;
+  }
+
   struct TopicEntry {
     fdds::Topic* topic;
     TypeId type;
@@ -178,6 +201,8 @@ class FastParticipant final : public detail::ParticipantImpl, public std::enable
   fdds::Subscriber* subscriber_ = nullptr;
   std::mutex m_;
   std::map<std::string, TopicEntry> topics_;
+  std::map<std::string, fdds::Publisher*> publishers_;  // by partition; deleted with the participant
+  std::map<std::string, fdds::Subscriber*> subscribers_;
 };
 
 class FastWriter final : public detail::WriterImpl, private fdds::DataWriterListener {
@@ -185,7 +210,8 @@ class FastWriter final : public detail::WriterImpl, private fdds::DataWriterList
   FastWriter(std::shared_ptr<FastParticipant> participant, TypeId type, const TopicSpec& spec)
       : WriterImpl(spec), participant_(std::move(participant)), buffer_(typeSupport(type).makeBuffer()) {
     fdds::Topic* topic = participant_->topic(type, spec.name);
-    writer_ = participant_->publisher()->create_datawriter(topic, writerQos(spec.qos), this, fdds::StatusMask::all());
+    publisher_ = participant_->publisher(spec.qos.partition);
+    writer_ = publisher_->create_datawriter(topic, writerQos(spec.qos), this, fdds::StatusMask::all());
     if (!writer_)
       throw Error("fast: cannot create a writer on '" + spec.name + "' (" + describe(spec.qos) +
                   "); see the Fast DDS log above");
@@ -193,7 +219,7 @@ class FastWriter final : public detail::WriterImpl, private fdds::DataWriterList
 
   ~FastWriter() override {
     writer_->set_listener(nullptr);
-    participant_->publisher()->delete_datawriter(writer_);
+    publisher_->delete_datawriter(writer_);
   }
 
   bool write(const void* message) override {
@@ -232,6 +258,7 @@ class FastWriter final : public detail::WriterImpl, private fdds::DataWriterList
   std::shared_ptr<FastParticipant> participant_;
   std::unique_ptr<SampleBuffer> buffer_;
   std::mutex m_;
+  fdds::Publisher* publisher_ = nullptr;
   fdds::DataWriter* writer_ = nullptr;
 };
 
@@ -240,7 +267,8 @@ class FastReader final : public detail::ReaderImpl, private fdds::DataReaderList
   FastReader(std::shared_ptr<FastParticipant> participant, TypeId type, const TopicSpec& spec)
       : ReaderImpl(spec), participant_(std::move(participant)), support_(typeSupport(type)) {
     fdds::Topic* topic = participant_->topic(type, spec.name);
-    reader_ = participant_->subscriber()->create_datareader(topic, readerQos(spec.qos), this, fdds::StatusMask::all());
+    subscriber_ = participant_->subscriber(spec.qos.partition);
+    reader_ = subscriber_->create_datareader(topic, readerQos(spec.qos), this, fdds::StatusMask::all());
     if (!reader_)
       throw Error("fast: cannot create a reader on '" + spec.name + "' (" + describe(spec.qos) +
                   "); see the Fast DDS log above");
@@ -248,7 +276,7 @@ class FastReader final : public detail::ReaderImpl, private fdds::DataReaderList
 
   ~FastReader() override {
     reader_->set_listener(nullptr);
-    participant_->subscriber()->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
   }
 
   std::size_t take(detail::SampleSink sink, std::size_t max) override {
@@ -317,6 +345,7 @@ class FastReader final : public detail::ReaderImpl, private fdds::DataReaderList
 
   std::shared_ptr<FastParticipant> participant_;
   const TypeSupport& support_;
+  fdds::Subscriber* subscriber_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
 };
 

@@ -144,6 +144,11 @@ void EndpointEvents::sampleLost(std::uint64_t total) {
 }
 
 void EndpointEvents::incompatibleQos(std::uint64_t total, int policy) {
+  // Cyclone DDS 0.10 reports a peer endpoint in another partition as an incompatible PARTITION
+  // (policy id 10; Fast DDS 2.9 reports nothing): that is partitions doing their job, not a
+  // mismatch to report.
+  constexpr int kPartitionPolicyId = 10;
+  if (policy == kPartitionPolicyId) return;
   {
     std::lock_guard lock(m_);
     incompatible_qos_ = total;

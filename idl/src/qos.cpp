@@ -43,6 +43,10 @@ std::string describe(const Qos& q) {
     s += " heartbeat ";
     s += duration(q.heartbeat_period);
   }
+  if (!q.partition.empty()) {
+    s += " partition ";
+    s += q.partition;
+  }
   return s;
 }
 

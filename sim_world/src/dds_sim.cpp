@@ -92,7 +92,14 @@ int runDdsSim(DdsSimOptions& opt) {
 
   // DDS.
   auto participant = dds::makeParticipant(opt.common.dds, opt.common.domain, {opt.common.dds_config, "sim_world"});
-  auto js_writer = participant->createWriter<msg::JointState>(dds::runTopic<msg::JointState>(mode));
+  // One joint-state writer per robot, each in the robot's partition (dds::robotPartition).
+  std::vector<dds::Writer<msg::JointState>> js_writers;
+  js_writers.reserve(nr);
+  for (int i = 0; i < nr; ++i) {
+    dds::TopicSpec spec = dds::runTopic<msg::JointState>(mode);
+    spec.qos.partition = dds::robotPartition(wf.robots[i].id);
+    js_writers.push_back(participant->createWriter<msg::JointState>(spec));
+  }
   auto mocap_writer = participant->createWriter<msg::MocapFrame>(dds::runTopic<msg::MocapFrame>(mode));
   auto clock_writer = participant->createWriter<msg::SimClock>(dds::runTopic<msg::SimClock>(mode));
   auto cmd_reader = participant->createReader<msg::ActuatorCommand>(dds::runTopic<msg::ActuatorCommand>(mode));
@@ -125,7 +132,9 @@ int runDdsSim(DdsSimOptions& opt) {
       std::vector<std::string> missing;
       for (int i = 0; i < nr; ++i)
         if (!alive[i]) missing.push_back("robot_agent --robot " + std::to_string(wf.robots[i].id) + " (" + wf.robots[i].name + ")");
-      if (cmd_reader.status().matched < nr || js_writer.status().matched < nr)
+      bool js_matched = true;
+      for (const auto& w : js_writers) js_matched = js_matched && w.status().matched >= 1;
+      if (cmd_reader.status().matched < nr || !js_matched)
         if (missing.empty()) missing.push_back("the agents' joint-state readers / command writers");
       if (mocap_writer.status().matched < 1) missing.push_back("hub (no reader of rhid/mocap_frame)");
       if (missing.empty()) break;
@@ -295,7 +304,7 @@ int runDdsSim(DdsSimOptions& opt) {
         bool resent = false;
         for (int i = 0; i < nr; ++i)
           if (!got[i] && !held[i]) {
-            for (long j = step; j <= newest; ++j) js_writer.write(sent[i][static_cast<std::size_t>(j) % 2]);
+            for (long j = step; j <= newest; ++j) js_writers[i].write(sent[i][static_cast<std::size_t>(j) % 2]);
             ++republished;
             resent = true;
           }
@@ -361,7 +370,7 @@ int runDdsSim(DdsSimOptions& opt) {
       }
       js.gripper_opening = s.gripperOpening();
       js.mocap_frame = last_published_frame;
-      js_writer.write(js);
+      js_writers[i].write(js);
     }
     msg::SimClock clk{};
     clk.step = static_cast<std::uint64_t>(k);

@@ -224,6 +224,45 @@ TEST_P(InProcess, ATopicNameKeepsOneType) {
   EXPECT_THROW(p.createReader<msg::ActuatorCommand>(wrong), Error);
 }
 
+// Partitions, in the four vendor pairings (two participants in this process): a reader gets the
+// writers of its own partition only; a writer of another partition, and a reader of the
+// default partition, never match.
+class Partitions : public ::testing::TestWithParam<Pairing> {};
+
+TEST_P(Partitions, AReaderGetsOnlyTheWritersOfItsPartition) {
+  const Pairing pr = GetParam();
+  const int domain = domains::kPartitions + pr.index;
+  Participant writing(pr.writer, domain), reading(pr.reader, domain);
+  TopicSpec one = defaultTopic<msg::JointState>(), two = one;
+  one.qos.partition = "robot1";
+  two.qos.partition = "robot2";
+  auto w1 = writing.createWriter<msg::JointState>(one);
+  auto w2 = writing.createWriter<msg::JointState>(two);
+  auto r1 = reading.createReader<msg::JointState>(one);
+  auto r_default = reading.createReader<msg::JointState>();
+  ASSERT_TRUE(w1.waitForMatched(1, 5s));
+  ASSERT_TRUE(r1.waitForMatched(1, 5s));
+  std::vector<int> ids;
+  for (int n = 0; n < 500 && ids.size() < 5; ++n) {  // best effort: write until five arrived
+    msg::JointState s{};
+    fillPattern(s, static_cast<std::uint64_t>(n));
+    s.robot_id = 1;
+    ASSERT_TRUE(w1.write(s));
+    s.robot_id = 2;
+    ASSERT_TRUE(w2.write(s));
+    if (r1.waitForData(10ms)) r1.takeEach([&](const msg::JointState& m) { ids.push_back(m.robot_id); });
+  }
+  ASSERT_GE(ids.size(), 5u);
+  for (int id : ids) EXPECT_EQ(id, 1);
+  EXPECT_EQ(w1.status().matched, 1);
+  EXPECT_EQ(w2.status().matched, 0);
+  EXPECT_EQ(r_default.status().matched, 0);
+  EXPECT_FALSE(r_default.takeLatest().has_value());
+}
+
+INSTANTIATE_TEST_SUITE_P(AllPairings, Partitions, ::testing::ValuesIn(allPairings()),
+                         [](const ::testing::TestParamInfo<Pairing>& i) { return pairingName(i.param); });
+
 INSTANTIATE_TEST_SUITE_P(BothVendors, InProcess, ::testing::Values(Vendor::Cyclone, Vendor::Fast),
                          [](const ::testing::TestParamInfo<Vendor>& i) {
                            return i.param == Vendor::Cyclone ? std::string("Cyclone") : std::string("Fast");

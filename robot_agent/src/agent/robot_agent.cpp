@@ -200,7 +200,9 @@ int main(int argc, char** argv) {
     }
 
     auto p = dds::makeParticipant(opt.dds, opt.domain, {opt.dds_config, name});
-    auto states = p->createReader<msg::JointState>(dds::runTopic<msg::JointState>(mode));
+    dds::TopicSpec state_spec = dds::runTopic<msg::JointState>(mode);
+    state_spec.qos.partition = dds::robotPartition(robot_id);  // this robot's joint states only
+    auto states = p->createReader<msg::JointState>(state_spec);
     auto poses = p->createReader<msg::RobotPose>(dds::runTopic<msg::RobotPose>(mode));
     auto obstacle_sets = p->createReader<msg::ObstacleSet>(dds::runTopic<msg::ObstacleSet>(mode));
     auto target_frames = p->createReader<msg::TargetFrame>(dds::runTopic<msg::TargetFrame>(mode));

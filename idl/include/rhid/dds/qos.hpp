@@ -31,6 +31,9 @@ struct Qos {
   // which delays transient-local history to a Cyclone late joiner by up to 3 s).
   Duration heartbeat_period = kInfinite;
   int max_instances = 64;          // resource limit per endpoint (Fast DDS defaults to 10)
+  // Publisher / subscriber partition ("" = the default partition): a reader gets the samples
+  // of the writers in its partition only, and nothing of the others is sent to it.
+  std::string partition;
 
   bool operator==(const Qos&) const = default;
 };

@@ -8,6 +8,7 @@
 // checks that the hub's and the agents' config files say the same).
 
 #include <algorithm>
+#include <string>
 
 #include "rhid/dds/participant.hpp"
 
@@ -28,5 +29,10 @@ TopicSpec runTopic(RunMode mode) {
   }
   return spec;
 }
+
+// The partition of one robot's joint states ("robot<id>"): sim_world writes each robot's
+// JointState in its own partition and an agent reads only its robot's, so no joint state goes
+// to an agent that would drop it (docs/dds-topics.md).
+inline std::string robotPartition(int robot_id) { return "robot" + std::to_string(robot_id); }
 
 }  // namespace rhid::dds

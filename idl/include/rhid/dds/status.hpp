@@ -9,7 +9,7 @@ struct WriterStatus {
   int matched = 0;                      // readers currently matched
   std::uint64_t deadline_missed = 0;    // offered deadline missed, total over all instances
   std::uint64_t liveliness_lost = 0;    // this writer failed to assert liveliness within its lease
-  std::uint64_t incompatible_qos = 0;   // readers found with incompatible QoS
+  std::uint64_t incompatible_qos = 0;   // readers found with incompatible QoS (a reader of another partition is none)
   int last_incompatible_policy = 0;     // DDS policy id of the last incompatibility (11 = reliability)
   std::uint64_t written = 0;            // successful writes
   std::uint64_t write_errors = 0;       // failed writes (e.g. reliable history full past max_blocking_time)
