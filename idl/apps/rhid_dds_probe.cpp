@@ -65,6 +65,7 @@ struct Options {
   int domain = 0;
   std::string config;
   std::string topic;
+  std::string partition;
   bool lockstep = false;
   double timeout_s = 10.0;
   bool quiet = false;
@@ -110,6 +111,7 @@ class TypedEndpoint final : public Endpoint {
     TopicSpec spec = defaultTopic<T>();
     if (!o.topic.empty()) spec.name = o.topic;
     if (o.lockstep) spec.qos = qos::forLockstep(spec.qos);
+    spec.qos.partition = o.partition;
     const std::string type(TypeTraits<T>::name);
     if (publisher) {
       writer_ = p.createWriter<T>(spec);
@@ -357,6 +359,8 @@ int main(int argc, char** argv) {
         ->check(CLI::ExistingFile);
     c->add_option("--topic", o.topic, "topic name (default: the type's project topic)");
     c->add_flag("--lockstep", o.lockstep, "use the lockstep variant of the topic's QoS (no deadline, long leases)");
+    c->add_option("--partition", o.partition,
+                  "DDS partition (default: the default partition; a run's joint states are in robot<id>)");
     c->add_option("--timeout", o.timeout_s, "seconds to wait for readers (pub) or for the samples (sub)")
         ->capture_default_str();
     c->add_flag("--quiet", o.quiet, "no line per sample");

@@ -147,14 +147,20 @@ void EndpointEvents::incompatibleQos(std::uint64_t total, int policy) {
   // Cyclone DDS 0.10 reports a peer endpoint in another partition as an incompatible PARTITION
   // (policy id 10; Fast DDS 2.9 reports nothing): that is partitions doing their job, not a
   // mismatch to report.
+  // The vendor's total counts those too: they are subtracted.
   constexpr int kPartitionPolicyId = 10;
-  if (policy == kPartitionPolicyId) return;
+  std::uint64_t real = 0;
   {
     std::lock_guard lock(m_);
-    incompatible_qos_ = total;
+    if (policy == kPartitionPolicyId) {
+      ++partition_reports_;
+      return;
+    }
+    real = total > partition_reports_ ? total - partition_reports_ : 0;
+    incompatible_qos_ = real;
     last_incompatible_policy_ = policy;
   }
-  log()->warn("incompatible QoS with a peer endpoint (DDS policy id {}, {} so far)", policy, total);
+  log()->warn("incompatible QoS with a peer endpoint (DDS policy id {}, {} so far)", policy, real);
 }
 
 void EndpointEvents::dataAvailable() {

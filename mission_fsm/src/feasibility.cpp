@@ -382,6 +382,7 @@ FeasibilityReport checkFeasibility(const Mission& mission, const std::vector<con
     if (const std::string why = heightProblem(heights[ev.robot], target.p.z(), o.floor_height); !why.empty()) {
       addReason(row, why);
       row.out_of_reach = true;
+      row.reach_problem = why;
     }
     const ReachResult ik = solveReach(model, pr.q, target, st.regulates_orientation, robot.start_q, o);
     if (!ik.converged) {

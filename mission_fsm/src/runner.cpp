@@ -100,7 +100,8 @@ namespace {
 constexpr std::string_view kNoteGuardHold = "guard timeout: holding";
 constexpr std::string_view kNoteGuardAbort = "guard timeout: aborted";
 constexpr std::string_view kNoteTargetMissing = "target frame not received within t_w of the state's t_0: holding";
-constexpr std::string_view kNoteOutOfReach = "target above or below every height the end effector reaches: holding";
+constexpr std::string_view kNoteOutOfReach =
+    "target under the floor or outside the heights the end effector reaches: holding";
 constexpr std::string_view kNoteSkipped = "skipped: the clock passed its window before it could run";
 constexpr std::string_view kNoteNotRun = "not run: the mission stopped in an earlier state";
 constexpr std::string_view kNoteNotSettled = "errors did not settle under the tolerances";
@@ -219,7 +220,8 @@ bool MissionRunner::startState(MissionTime t, const FrameInputs& frames) {
     const int f = s.target.frame;
     if (f < 0 || f >= frames.size() || !frames.valid(f)) return false;
     const Pose target = applyOffset(frames.pose(f), s.target.offset);
-    if (!(target.p.z() >= reach_min_ - kHeightTolerance && target.p.z() <= reach_max_ + kHeightTolerance)) {
+    const double z = target.p.z();
+    if (!(z >= options_.floor_height && z >= reach_min_ - kHeightTolerance && z <= reach_max_ + kHeightTolerance)) {
       // No base pose and no arm configuration reaches it (the controller would chase it into
       // a singularity): keep regulating the last goal.
       stop(Phase::kHolding, Health::kHold, kNoteOutOfReach, t);

@@ -258,6 +258,22 @@ TEST_P(Partitions, AReaderGetsOnlyTheWritersOfItsPartition) {
   EXPECT_EQ(w2.status().matched, 0);
   EXPECT_EQ(r_default.status().matched, 0);
   EXPECT_FALSE(r_default.takeLatest().has_value());
+  // Another partition is no QoS incompatibility (Cyclone reports it as one, PARTITION).
+  EXPECT_EQ(r1.status().incompatible_qos, 0u);
+  EXPECT_EQ(r_default.status().incompatible_qos, 0u);
+  EXPECT_EQ(w2.status().incompatible_qos, 0u);
+}
+
+TEST(DdsEvents, PartitionReportsAreLeftOutOfTheIncompatibleQosCount) {
+  // The vendor's total counts every report; the PARTITION ones (policy 10) are subtracted.
+  detail::EndpointEvents events;
+  events.incompatibleQos(1, 10);
+  events.incompatibleQos(2, 10);
+  EXPECT_EQ(events.readerStatus().incompatible_qos, 0u);
+  events.incompatibleQos(3, 11);  // RELIABILITY
+  EXPECT_EQ(events.readerStatus().incompatible_qos, 1u);
+  EXPECT_EQ(events.readerStatus().last_incompatible_policy, 11);
+  EXPECT_EQ(events.writerStatus().incompatible_qos, 1u);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllPairings, Partitions, ::testing::ValuesIn(allPairings()),

@@ -453,23 +453,25 @@ TEST(MissionRunner, AMissingTargetFrameHoldsInsteadOfMovingSomewhere) {
 }
 
 TEST(MissionRunner, ATargetMeasuredOutOfReachHoldsInsteadOfChasingIt) {
-  // The object is measured 1.2 m up (or 0.5 m under the floor) when state A starts: outside
-  // every height the arm reaches (-0.087 to 0.727 m), so no goal is sent and the robot holds;
-  // at its nominal place the goal goes out.
+  // State A's target is measured at 1.2 m, 0.5 m or 5 cm under the floor when the state starts:
+  // above or below every height the arm reaches (-0.087 to 0.727 m), or under the floor, so no
+  // goal is sent and the robot holds; at its nominal place the goal goes out.
   const Mission m = loadMission(test::exampleMissionPath());
   std::vector<PeerStatus> peers = agreeablePeers(m);
-  for (const double z : {1.2, -0.5}) {
+  const StateSpec& a = m.robots[m.robotIndex("robot1")].states[0];
+  for (const double z : {1.2, -0.5, -0.05}) {  // of the target (the object moved with it)
     FrameInputs frames(m);
     setNominalFrames(m, frames);
     Pose up = frames.pose(frames.index("object"));
-    up.p.z() = z;
+    up.p.z() += z - applyOffset(up, a.target.offset).p.z();
     frames.set(frames.index("object"), up);
+    ASSERT_NEAR(applyOffset(up, a.target.offset).p.z(), z, 1e-12);
     FakePort port;
     MissionRunner r(m, "robot1", youbot(), port);
     EXPECT_FALSE(r.tick(at(0), frames, peers).goal_set);
     EXPECT_EQ(r.status().phase, Phase::kHolding) << "z " << z;
     EXPECT_EQ(r.status().health, Health::kHold);
-    EXPECT_EQ(r.status().message, "target above or below every height the end effector reaches: holding");
+    EXPECT_EQ(r.status().message, "target under the floor or outside the heights the end effector reaches: holding");
     EXPECT_EQ(port.n, 0);
     EXPECT_TRUE(r.finished());
   }

@@ -164,7 +164,8 @@ void refuseTargetsOutOfReach(const mission::Mission& m, int robot_id, spdlog::lo
     if (s.robot != id || s.feasible) continue;
     if (s.out_of_reach)
       throw Error(m.file.string() + ": /robots/" + id + "/states/" + std::to_string(m.robots[index].stateIndex(s.state)) +
-                  "/target: expected a target the end effector can reach, got (state " + s.state + ") " + s.reason);
+                  "/target: expected a target the end effector can reach, got (state " + s.state + ") " +
+                  s.reach_problem);
     log.warn("mission {}: state {}: {} (rhid_mission check)", m.file.string(), s.state, s.reason);
   }
 }

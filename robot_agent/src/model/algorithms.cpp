@@ -92,7 +92,7 @@ void rneaBackward(const Model& model, Data& data, VecN& out, const VecN* qdd) {
   }
 }
 
-// g from the composite inertias (after compositeInertia): the gravity wrench of a subtree is
+// g from the composite masses and first moments (after composites): the gravity wrench of a subtree is
 // linear in its mass and first moment, so g_j = S_j . [h_c,j x a; m_c,j a] with a = -gravity,
 // without a second backward pass.
 void gravityFromComposites(const Model& model, Data& data) {
@@ -101,22 +101,22 @@ void gravityFromComposites(const Model& model, Data& data) {
     data.g[j] = data.S[j].head<3>().dot(data.h_c[j].cross(a)) + data.mass_c[j] * data.S[j].tail<3>().dot(a);
 }
 
-// Subtree sums of mass, first moment and inertia (after worldInertias).
-void composites(const Model& model, Data& data) {
+// Subtree sums of mass and first moment, and of inertia when asked (after worldInertias).
+void composites(const Model& model, Data& data, bool inertia) {
   data.mass_c = data.mass;
   data.h_c = data.h;
-  data.I_c = data.I_O;
+  if (inertia) data.I_c = data.I_O;
   for (int i = kNv - 1; i > 0; --i) {
     const int p = model.bodies[i].parent;
     data.mass_c[p] += data.mass_c[i];
     data.h_c[p] += data.h_c[i];
-    data.I_c[p] += data.I_c[i];
+    if (inertia) data.I_c[p] += data.I_c[i];
   }
 }
 
 // CRBA from the composites.
 void compositeInertia(const Model& model, Data& data) {
-  composites(model, data);
+  composites(model, data, true);
   for (int j = kNv - 1; j >= 0; --j) {
     const Vec6 F = applyInertia(data.mass_c[j], data.h_c[j], data.I_c[j], data.S[j]);
     data.A(j, j) = data.S[j].dot(F) + model.armature[j];
@@ -230,7 +230,7 @@ const VecN& nonLinearEffects(const Model& model, Data& data, const VecN& q, cons
 const VecN& computeGeneralizedGravity(const Model& model, Data& data, const VecN& q) {
   forwardKinematics(model, data, q);
   worldInertias(model, data);
-  composites(model, data);
+  composites(model, data, false);
   gravityFromComposites(model, data);
   return data.g;
 }

@@ -84,6 +84,7 @@ struct StateCheck {
   double peak_torque = 0.0, torque_limit = 0.0;  // of the limiter (N m)
   bool feasible = true;
   bool out_of_reach = false;         // the target's height is outside what the arm reaches, or below the floor
+  std::string reach_problem;         // then: that reason alone (heightProblem)
   std::string reason;                // why not (or a note), empty when nothing to say
 };
 

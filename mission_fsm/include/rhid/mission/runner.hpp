@@ -12,9 +12,9 @@
 //      step, attributed to the state that was active at t.
 // A state without a target issues nothing to the controller: its goal, TBG and integrators
 // keep running. Transitions are data (a table built at construction): window end -> next
-// state (or done), guard timeout -> hold or abort, target frame missing after t_w -> hold,
-// a target (as sampled at the state's start) above or below every height the end effector
-// can reach -> hold.
+// state (or done), guard timeout -> hold or abort, target frame missing after t_w -> hold.
+// Outside the table, a target sampled at the state's start under the floor, or above or below
+// every height the end effector can reach, stops the mission in `holding` (startState).
 //
 // tick() and observe() do not allocate; status and summary strings are views into the Mission,
 // which must outlive the runner.
@@ -174,6 +174,7 @@ struct RunnerOptions {
   double position_tolerance = 0.01;    // m
   double orientation_tolerance = 0.02; // |e_xi|
   double settle_slack = 0.0;           // s: a motion state passes if it settled by t_d + slack
+  double floor_height = 0.0;           // m: a target below it is not sent (as rhid_mission check)
 };
 
 class MissionRunner {

@@ -52,6 +52,7 @@ class EndpointEvents {
   std::uint64_t liveliness_changes_ = 0;
   std::uint64_t samples_lost_ = 0;
   std::uint64_t incompatible_qos_ = 0;
+  std::uint64_t partition_reports_ = 0;  // PARTITION "incompatibilities": other partitions, not counted
   int last_incompatible_policy_ = 0;
   std::atomic<std::uint64_t> written_{0};
   std::atomic<std::uint64_t> write_errors_{0};
