@@ -569,6 +569,8 @@ int main(int argc, char** argv) {
           tm.s_joint_limits[kNumBaseDof + j] = out.joint_limit_sliding[j];
           tm.activation_joint_limits[kNumBaseDof + j] = out.joint_limit_activation[j];
         }
+        static_assert(msg::kMaxControlPoints == std::tuple_size_v<decltype(ControlOutput::obstacle_activation)>,
+                      "Telemetry carries every control point of the controller");
         for (int j = 0; j < msg::kMaxControlPoints; ++j) {
           tm.s_obstacles[j] = out.obstacle_evasion[j];
           tm.activation_obstacles[j] = out.obstacle_activation[j];
