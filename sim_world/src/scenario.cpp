@@ -170,6 +170,10 @@ Scenario loadScenario(const std::filesystem::path& file) {
 
   JsonObject ctl = root.object("controller");
   s.controller = readControllerConfig(ctl);
+  if (s.measure_from_plant)
+    requireEndEffectorFrames(s.controller, ctl,
+                             "\"measurement\": \"plant\" measures the end_effector link; \"forward_kinematics\" "
+                             "measures the position task's frame");
 
   JsonObject acc = root.object("acceptance");
   // null: measured and reported, not a pass criterion (the HQP baseline in Exp. 4).

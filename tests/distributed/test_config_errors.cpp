@@ -244,6 +244,29 @@ TEST_F(ConfigErrors, AgentMissionTargetAboveTheReach) {
               "(state A) unreachable height z = 1.335 m");
 }
 
+// The measured pose is the end_effector link's (mocap, the plant's link, the agent's forward
+// kinematics): a task on another frame would compare two different frames, so it is refused.
+TEST_F(ConfigErrors, AgentOrientationFrameNotTheEndEffector) {
+  const fs::path f = agent([](json& a) { a["controller"]["orientation"]["frame"] = "arm_link_5"; });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/orientation/frame",
+              "expected \"end_effector\" (the agent measures the end_effector link");
+}
+
+TEST_F(ConfigErrors, ScenarioPlantMeasurementOfAnotherFrame) {
+  json sc = readJson(kSource / "configs/scenarios/exp1_a.json");
+  for (const char* k : {"urdf", "nominal", "true"})
+    sc["robot"][k] = (kSource / "configs/scenarios" / sc["robot"][k].get<std::string>()).lexically_normal().string();
+  sc["controller"]["position"]["frame"] = "arm_link_5";
+  const fs::path f = write("scenario.json", sc);
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,
+              "/controller/position/frame", "got \"arm_link_5\"");
+  sc["measurement"] = "forward_kinematics";  // measures at the task's frame: accepted
+  write("scenario.json", sc);
+  const Outcome o = run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string());
+  EXPECT_NE(o.status, 2) << o.out;  // it loads and runs (its acceptance is another matter)
+  EXPECT_EQ(o.out.find("/controller/position/frame"), std::string::npos) << o.out;
+}
+
 TEST_F(ConfigErrors, HubRepeatedKey) {
   const fs::path f = dir_ / "hub.json";
   json h = readJson(kExp5 / "hub.json");

@@ -74,6 +74,8 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   JsonObject ctl = root.object("controller");
   c.controller = readControllerConfig(ctl);
   c.measure_mocap = root.choice("measurement", {"mocap", "forward_kinematics"}) == "mocap";
+  requireEndEffectorFrames(c.controller, ctl,
+                           "the agent measures the end_effector link, by mocap or by forward kinematics");
   if (root.has("task") == root.has("mission")) root.fail("task", "exactly one of \"task\" (one goal) and \"mission\" (a mission file)");
   if (root.has("task")) {
     JsonObject task = root.object("task");

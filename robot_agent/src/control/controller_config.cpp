@@ -29,6 +29,17 @@ TaskGains readGains(JsonObject& o, const std::string& type) {
 
 }  // namespace
 
+void requireEndEffectorFrames(const ControllerConfig& config, const JsonObject& json, const std::string& why) {
+  const bool hqp = config.type == "hqp";
+  const std::pair<const char*, const std::string*> frames[] = {
+      {"position", hqp ? &config.hqp.frame : &config.rhid.position.frame},
+      {"orientation", hqp ? &config.hqp.frame : &config.rhid.orientation.frame}};
+  for (const auto& [key, frame] : frames)
+    if (*frame != "end_effector")
+      throw Error(json.file() + ": " + json.pointer(key) + "/frame: expected \"end_effector\" (" + why + "), got \"" +
+                  *frame + "\"");
+}
+
 ControllerConfig readControllerConfig(JsonObject& json) {
   ControllerConfig cfg;
   cfg.type = json.choice("type", {"rhid", "pd", "hqp"});

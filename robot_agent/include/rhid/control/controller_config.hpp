@@ -34,6 +34,12 @@ struct ControllerConfig {
 
 ControllerConfig readControllerConfig(JsonObject& json);
 
+// Where the measured end-effector pose is the `end_effector` link's (mocap, the plant's link,
+// the agent's forward kinematics), the regulated frames must be that link: throws an Error
+// naming json's file and `<pointer>/position/frame` (or orientation) otherwise. `json` is the
+// controller object readControllerConfig read.
+void requireEndEffectorFrames(const ControllerConfig& config, const JsonObject& json, const std::string& why);
+
 std::unique_ptr<Controller> makeController(const Model& model, const ControllerConfig& config);
 
 }  // namespace rhid
