@@ -14,11 +14,11 @@
 
 #include <array>
 #include <cstdio>
-#include <fstream>
 #include <set>
 #include <sstream>
 
 #include "dds_test_support.hpp"
+#include "rhid/launch/process.hpp"
 
 using namespace rhid;
 using namespace rhid::dds;
@@ -56,8 +56,13 @@ std::vector<Socket> udpSockets(pid_t pid) {
 // Files under /dev/shm the process maps or holds open (the shared-memory transports use them).
 std::vector<std::string> sharedMemoryUse(pid_t pid) {
   std::vector<std::string> out;
-  std::ifstream maps("/proc/" + std::to_string(pid) + "/maps");
-  for (std::string line; std::getline(maps, line);)
+  const auto maps = rhid::launch::readProcFile("/proc/" + std::to_string(pid) + "/maps");
+  if (!maps) {
+    ADD_FAILURE() << "cannot read the memory map of pid " << pid;
+    return out;
+  }
+  std::istringstream lines(*maps);
+  for (std::string line; std::getline(lines, line);)
     if (line.find("/dev/shm") != std::string::npos) out.push_back(line);
   const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd";
   if (DIR* d = opendir(fd_dir.c_str())) {

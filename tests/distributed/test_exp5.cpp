@@ -125,7 +125,7 @@ TEST(DistributedExp5, TwoLockstepRunsAreIdenticalThroughThePeerGuards) {
 pid_t agentPid(pid_t launcher, int id) {
   for (const auto& p : launch::descendantsOf(launcher, launch::listProcesses())) {
     if (p.comm != "robot_agent") continue;
-    const std::string cmdline = readFile("/proc/" + std::to_string(p.pid) + "/cmdline");
+    const std::string cmdline = launch::readProcFile("/proc/" + std::to_string(p.pid) + "/cmdline").value_or("");
     if (cmdline.find(std::string("--robot") + '\0' + std::to_string(id) + '\0') != std::string::npos) return p.pid;
   }
   return 0;

@@ -3,9 +3,11 @@
 
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fcntl.h>
+#include <atomic>
 #include <fstream>
 #include <set>
 #include <thread>
@@ -118,6 +120,57 @@ TEST(ProcessHarness, ExecFailureIsAnErrorNamingTheFile) {
   } catch (const launch::SpawnError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/rhid_no_such_program"), std::string::npos) << e.what();
   }
+}
+
+// A /proc file whose read fails (here a directory: EISDIR) is nothing, not an exception. The
+// same read error (ESRCH) comes from a process that exits between open and read; a stream
+// would throw std::ios_base::failure for it whatever its exception mask.
+TEST(ProcessTable, AFileThatCannotBeReadIsNothingNotAnException) {
+  EXPECT_FALSE(launch::readProcFile("/proc/self").has_value());
+  EXPECT_FALSE(launch::readProcFile("/proc/0/cmdline").has_value());
+  const auto own = launch::readProcFile("/proc/self/cmdline");
+  ASSERT_TRUE(own.has_value());
+  EXPECT_FALSE(own->empty());
+}
+
+// Reads of processes that come and go: every read may meet a process that just exited
+// (the harness's and the launcher's teardown scan the whole table while children exit).
+TEST(ProcessTable, ReadsSurviveProcessesExitingDuringThem) {
+  std::atomic<bool> stop{false};
+  std::atomic<pid_t> latest{0};
+  std::atomic<int> forked{0};
+  std::thread churn([&] {
+    while (!stop) {
+      const pid_t pid = fork();
+      if (pid == 0) _exit(0);
+      if (pid < 0) break;
+      latest = pid;
+      int status = 0;
+      waitpid(pid, &status, 0);
+      ++forked;
+    }
+  });
+  struct Joiner {  // so that an exception from a read is a test failure, not std::terminate
+    std::atomic<bool>& stop;
+    std::thread& thread;
+    ~Joiner() {
+      stop = true;
+      thread.join();
+    }
+  } joiner{stop, churn};
+  EXPECT_NO_THROW({
+    // Until 500 children have come and gone (a bound on the reads too, should fork stall).
+    for (long i = 0; forked < 500 && i < 50'000'000; ++i) {
+      const pid_t pid = latest;
+      if (pid == 0) continue;
+      (void)launch::processInfo(pid);
+      (void)launch::commandLine(pid);
+      (void)launch::readProcFile("/proc/" + std::to_string(pid) + "/environ");
+    }
+    for (int scan = 0; scan < 20; ++scan) (void)launch::processesWithEnvironmentEntry("RHID_NO_SUCH_ENTRY=1");
+  });
+  stop = true;
+  EXPECT_GE(forked.load(), 500) << "the churn thread could not fork";
 }
 
 }  // namespace

@@ -27,6 +27,8 @@ namespace {
 
 std::string errnoText(int err) { return std::string(strerror(err)); }
 
+std::string pathOf(pid_t pid, const char* entry) { return "/proc/" + std::to_string(pid) + "/" + entry; }
+
 // The child's side of spawn(): only async-signal-safe calls from here to exec (the parent
 // may have other threads, whose locks are held forever in the child).
 [[noreturn]] void childAfterFork(const SpawnOptions& o, pid_t parent, int null_fd, int error_fd, char* const* argv,
@@ -229,10 +231,35 @@ pid_t spawn(const SpawnOptions& o) {
   return pid;
 }
 
+std::optional<std::string> readProcFile(const std::string& path) {
+  // Plain read(2), not a stream: a process that exits between open and read makes read fail
+  // with ESRCH, which libstdc++'s filebuf turns into an exception whatever the stream's mask.
+  int fd = -1;
+  do {
+    fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  } while (fd < 0 && errno == EINTR);
+  if (fd < 0) return std::nullopt;
+  std::string out;
+  char buffer[4096];
+  for (;;) {
+    const ssize_t n = read(fd, buffer, sizeof buffer);
+    if (n > 0) {
+      out.append(buffer, static_cast<std::size_t>(n));
+    } else if (n == 0) {
+      break;
+    } else if (errno != EINTR) {
+      close(fd);
+      return std::nullopt;
+    }
+  }
+  close(fd);
+  return out;
+}
+
 std::optional<ProcessInfo> processInfo(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  if (!in) return std::nullopt;
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto read = readProcFile(pathOf(pid, "stat"));
+  if (!read) return std::nullopt;
+  const std::string& text = *read;
   // "pid (comm) state ppid pgrp session ...": comm may hold spaces and parentheses.
   const auto open = text.find('(');
   const auto close = text.rfind(')');
@@ -284,9 +311,9 @@ std::vector<pid_t> processesWithEnvironmentEntry(const std::string& entry) {
   const std::string needle = entry + '\0';
   for (const auto& p : listProcesses()) {
     if (p.zombie()) continue;
-    std::ifstream in("/proc/" + std::to_string(p.pid) + "/environ", std::ios::binary);
-    if (!in) continue;
-    std::string env((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto read = readProcFile(pathOf(p.pid, "environ"));
+    if (!read) continue;
+    std::string env = std::move(*read);
     env.push_back('\0');
     // Match whole entries only: at the start or after a NUL.
     for (std::size_t pos = env.find(needle); pos != std::string::npos; pos = env.find(needle, pos + 1)) {
@@ -300,9 +327,9 @@ std::vector<pid_t> processesWithEnvironmentEntry(const std::string& entry) {
 }
 
 std::string commandLine(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/cmdline", std::ios::binary);
-  if (!in) return {};
-  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto read = readProcFile(pathOf(pid, "cmdline"));
+  if (!read) return {};
+  std::string s = std::move(*read);
   while (!s.empty() && s.back() == '\0') s.pop_back();
   for (char& c : s)
     if (c == '\0') c = ' ';

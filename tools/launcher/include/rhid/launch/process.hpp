@@ -95,6 +95,10 @@ struct ProcessInfo {
   bool zombie() const { return state == 'Z' || state == 'X'; }
 };
 
+// The whole content of a /proc file, or nothing if it cannot be opened or read (the process
+// may be gone by then: that is not an error for a table scan).
+std::optional<std::string> readProcFile(const std::string& path);
+
 std::vector<ProcessInfo> listProcesses();
 std::optional<ProcessInfo> processInfo(pid_t pid);
 // Every process whose chain of parents reaches `root` (root itself excluded).
