@@ -78,6 +78,8 @@ struct Pairing {
   const char* sim_hub;
   const char* agent;
 };
+// What ctest shows after the test's name ("sim_world and hub on X, agent on Y").
+void PrintTo(const Pairing& p, std::ostream* os) { *os << "sim_world and hub on " << p.sim_hub << ", agent on " << p.agent; }
 
 class DistributedExp1 : public ::testing::TestWithParam<Pairing> {};
 
