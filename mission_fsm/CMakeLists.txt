@@ -11,5 +11,5 @@ rhid_target_defaults(rhid_mission)
 
 add_executable(rhid_mission_cli apps/rhid_mission.cpp)
 set_target_properties(rhid_mission_cli PROPERTIES OUTPUT_NAME rhid_mission)
-target_link_libraries(rhid_mission_cli PRIVATE rhid_mission CLI11::CLI11)
+target_link_libraries(rhid_mission_cli PRIVATE rhid_mission rhid_process CLI11::CLI11)
 rhid_target_defaults(rhid_mission_cli)

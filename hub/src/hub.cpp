@@ -114,7 +114,7 @@ HubConfig loadHubConfig(const std::filesystem::path& file) {
   if (c.velocity_smoothing > 1.0) root.fail("velocity_smoothing", "a weight in (0, 1]");
   c.telemetry_decimation = root.integer("telemetry_decimation");
   if (c.telemetry_decimation < 1) root.fail("telemetry_decimation", "an integer >= 1");
-  if (root.has("peer_timeout_s")) c.peer_timeout_s = root.positive("peer_timeout_s");
+  if (root.has("peer_timeout_s")) c.peer_timeout_s = root.seconds("peer_timeout_s");
   root.finish();
   return c;
 }
@@ -364,6 +364,10 @@ int main(int argc, char** argv) {
       sim_clock.takeEach([&](const msg::SimClock& c) { finished = finished || c.finished; });
       const dds::ReaderStatus cs = sim_clock.status();
       if (cs.alive_writers > 0) sim_seen = true;
+      // The final clock may arrive, and sim_world exit, between the take and the status: read
+      // once more before calling it gone.
+      if (sim_seen && cs.alive_writers == 0 && !finished)
+        sim_clock.takeEach([&](const msg::SimClock& c) { finished = finished || c.finished; });
       if (sim_seen && cs.alive_writers == 0 && !finished) {
         log->error("sim_world is gone (its clock lost liveliness) before the run ended");
         sim_gone = true;

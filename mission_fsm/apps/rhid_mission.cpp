@@ -11,6 +11,8 @@
 #include <iostream>
 
 #include "rhid/common/error.hpp"
+#include "rhid/common/process.hpp"
+#include "rhid/control/time_base_generator.hpp"
 #include "rhid/mission/feasibility.hpp"
 #include "rhid/mission/mission.hpp"
 
@@ -56,11 +58,16 @@ int main(int argc, char** argv) {
       "and wheel speeds, a torque estimate (inverse dynamics along the planned path) and the workspace; prints a "
       "table and exits 1 when anything is infeasible");
   check->add_option("FILE", file, "mission file (JSON)")->required();
-  check->add_option("--tbg-order", options.tbg_order, "TBG order r of the controller")->capture_default_str();
+  check->add_option("--tbg-order", options.tbg_order, "TBG order r of the controller")
+      ->check(CLI::Range(5, rhid::TimeBaseGenerator::kMaxOrder))
+      ->capture_default_str();
   check->add_option("--limit-fraction", options.limit_fraction,
                     "a peak above this fraction of a speed or effort limit is infeasible")
+      ->check(rhid::process::finiteRange(0.0, 1.0, true))
       ->capture_default_str();
-  check->add_option("--floor", options.floor_height, "floor height [m]: targets below are infeasible")->capture_default_str();
+  check->add_option("--floor", options.floor_height, "floor height [m]: targets below are infeasible")
+      ->check(rhid::process::finiteRange(-100.0, 100.0))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
+#include "rhid/common/limits.hpp"
 
 namespace rhid::mission {
 
@@ -180,8 +182,7 @@ Mission loadMission(const std::filesystem::path& file) {
     r.allowOnly({"robot_id", "description", "urdf", "start", "states"});
     RobotSpec spec;
     spec.id = id;
-    spec.robot_id = r.integer("robot_id");
-    if (spec.robot_id < 0) r.fail("robot_id", "an integer >= 0", r.peek("robot_id"));
+    spec.robot_id = r.integer("robot_id", kMinRobotId, kMaxRobotId);
     for (const RobotSpec& other : m.robots)
       if (other.robot_id == spec.robot_id)
         r.fail("robot_id", "a robot_id not used by another robot (\"" + other.id + "\" has " +
@@ -191,6 +192,8 @@ Mission loadMission(const std::filesystem::path& file) {
     const std::string urdf = r.string("urdf");
     if (urdf.empty()) r.fail("urdf", "the path of the robot description (URDF), relative to the mission file", r.peek("urdf"));
     spec.urdf = std::filesystem::path(urdf).is_absolute() ? std::filesystem::path(urdf) : file.parent_path() / urdf;
+    if (!std::ifstream(spec.urdf))
+      r.fail("urdf", "an existing robot description file (" + spec.urdf.string() + " cannot be opened)", r.peek("urdf"));
     JsonObject start = r.object("start");
     start.allowOnly({"q", "gripper"});
     const std::vector<double> q = start.numbers("q");

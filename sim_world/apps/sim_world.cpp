@@ -3,6 +3,7 @@
 //   sim_world --config WORLD.json ...        the world of a distributed run, on DDS
 
 #include <iostream>
+#include <limits>
 
 #include "rhid/common/error.hpp"
 #include "rhid/dds/participant.hpp"
@@ -19,9 +20,16 @@ int main(int argc, char** argv) {
   CLI::Option* scenario = app.add_option("--scenario", scenario_file, "scenario file (JSON): single-process mode");
   CLI::Option* config = rhid::process::addCommonOptions(app, dds.common, false);
   app.add_option("--clock", dds.clock, "lockstep or real_time")->check(CLI::IsMember({"lockstep", "real_time"}))->capture_default_str();
-  app.add_option("--duration", dds.duration_s, "simulated seconds")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--seed", dds.seed, "mocap noise seed (default: the world file's)");
-  scenario->excludes(config);
+  CLI::Option* clock = app.get_option("--clock");
+  CLI::Option* duration = app.add_option("--duration", dds.duration_s, "simulated seconds")
+                              ->check(rhid::process::positiveSeconds())
+                              ->capture_default_str();
+  CLI::Option* seed = app.add_option("--seed", dds.seed, "mocap noise seed (default: the world file's)")
+                          ->check(CLI::Range(0L, static_cast<long>(std::numeric_limits<int>::max())));
+  // A scenario file says all of these itself: an option beside it would be ignored.
+  for (CLI::Option* o : {config, clock, duration, seed, app.get_option("--domain"), app.get_option("--dds"),
+                         app.get_option("--dds-config"), app.get_option("--ready-fd")})
+    scenario->excludes(o);
   if (const int rc = rhid::process::parse(app, argc, argv, "sim_world"); rc >= 0) return rc;
   try {
     if (!scenario_file.empty()) {

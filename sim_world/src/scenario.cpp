@@ -136,8 +136,8 @@ Scenario loadScenario(const std::filesystem::path& file) {
   }
   robot.finish();
 
-  s.goal.t_f = root.positive("t_f");
-  s.duration = root.positive("duration");
+  s.goal.t_f = root.seconds("t_f");
+  s.duration = root.seconds("duration");
   if (s.duration < s.goal.t_f) root.fail("duration", "a duration >= t_f");
   JsonObject goal = root.object("goal");
   s.goal.position = true;
@@ -151,12 +151,9 @@ Scenario loadScenario(const std::filesystem::path& file) {
   }
   // A goal the arm cannot reach from any base pose (above or below its heights, or under the
   // floor) is refused here: the controller would chase it into a singularity.
-  {
-    const Model nominal = loadModel(s.urdf, loadParameters(s.nominal));
-    if (const std::string why = mission::heightProblem(mission::reachableHeights(nominal), s.goal.p.z(), 0.0);
-        !why.empty())
-      goal.fail("position", "a position the end effector can reach; " + why);
-  }
+  const Model nominal = loadModel(s.urdf, loadParameters(s.nominal));
+  if (const std::string why = mission::heightProblem(mission::reachableHeights(nominal), s.goal.p.z(), 0.0); !why.empty())
+    goal.fail("position", "a position the end effector can reach; " + why);
   goal.finish();
 
   if (root.has("measurement")) s.measure_from_plant = root.choice("measurement", {"plant", "forward_kinematics"}) == "plant";
@@ -170,6 +167,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
 
   JsonObject ctl = root.object("controller");
   s.controller = readControllerConfig(ctl);
+  requireKnownFrames(s.controller, nominal, ctl);
   if (s.measure_from_plant)
     requireEndEffectorFrames(s.controller, ctl,
                              "\"measurement\": \"plant\" measures the end_effector link; \"forward_kinematics\" "

@@ -1,10 +1,12 @@
 #include "rhid/sim/world_file.hpp"
 
 #include <fstream>
+#include <limits>
 #include <set>
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
+#include "rhid/common/limits.hpp"
 
 namespace rhid::sim {
 
@@ -35,8 +37,8 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
   std::set<int> ids;
   for (JsonObject& r : root.objects("robots")) {
     WorldRobot robot;
-    robot.id = r.integer("id");
-    if (robot.id < 1 || !ids.insert(robot.id).second) r.fail("id", "a robot id >= 1, used once");
+    robot.id = r.integer("id", kMinRobotId, kMaxRobotId);
+    if (!ids.insert(robot.id).second) r.fail("id", "a robot id used once", r.peek("id"));
     robot.name = r.string("name");
     unique(r, robot.name, std::string("/end_effector").size());
     robot.urdf = path(r, "urdf");
@@ -71,8 +73,13 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
       ob.name = o.string("name");
       unique(o, ob.name);
       const std::string shape = o.choice("shape", {"box", "cylinder"});
-      ob.shape = shape == "box" ? Shape::box(o.vector<3>("half_extents"))
-                                : Shape::cylinder(o.positive("radius"), o.positive("half_height"));
+      if (shape == "box") {
+        const Vec3 half = o.vector<3>("half_extents");
+        if (!(half.minCoeff() > 0.0)) o.fail("half_extents", "three positive half extents", o.peek("half_extents"));
+        ob.shape = Shape::box(half);
+      } else {
+        ob.shape = Shape::cylinder(o.positive("radius"), o.positive("half_height"));
+      }
       JsonObject pose = o.object("pose");
       ob.pose = readPose(pose);
       ob.mass = o.positive("mass");
@@ -90,6 +97,11 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
       b.outer_half_xy = o.vector<2>("outer_half_xy");
       b.height = o.positive("height");
       b.wall_thickness = o.positive("wall_thickness");
+      if (!(b.outer_half_xy.minCoeff() > b.wall_thickness))
+        o.fail("outer_half_xy", "half sizes > wall_thickness (" + std::to_string(b.wall_thickness) + " m)",
+               o.peek("outer_half_xy"));
+      if (!(b.height > b.wall_thickness))
+        o.fail("height", "a height > wall_thickness (" + std::to_string(b.wall_thickness) + " m)", o.peek("height"));
       o.finish();
       w.bins.push_back(b);
     }
@@ -98,12 +110,12 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
   w.mocap.latency_s = m.nonNegative("latency_s");
   w.mocap.position_noise_m = m.nonNegative("position_noise_m");
   w.mocap.orientation_noise_rad = m.nonNegative("orientation_noise_rad");
-  w.mocap.seed = static_cast<unsigned>(m.integer("seed"));
+  w.mocap.seed = static_cast<unsigned>(m.integer("seed", 0, std::numeric_limits<int>::max()));
   m.finish();
   if (w.mocap.rate_hz > 1000.0) root.fail("mocap", "a rate of at most 1000 Hz (the simulation step)");
-  if (root.has("command_timeout_s")) w.command_timeout_s = root.positive("command_timeout_s");
-  if (root.has("agent_timeout_s")) w.agent_timeout_s = root.positive("agent_timeout_s");
-  if (root.has("peer_timeout_s")) w.peer_timeout_s = root.positive("peer_timeout_s");
+  if (root.has("command_timeout_s")) w.command_timeout_s = root.seconds("command_timeout_s");
+  if (root.has("agent_timeout_s")) w.agent_timeout_s = root.seconds("agent_timeout_s");
+  if (root.has("peer_timeout_s")) w.peer_timeout_s = root.seconds("peer_timeout_s");
   if (root.has("solver_iterations")) w.solver_iterations = root.integer("solver_iterations");
   if (w.solver_iterations < 1) root.fail("solver_iterations", "an integer >= 1");
   if (root.has("lockstep_command_delay_steps")) {

@@ -13,5 +13,6 @@ add_dependencies(test_exp5 rhid_launch sim_world hub robot_agent)
 # Bad world, hub and agent configs: each process names the file, the field and what it expected.
 rhid_add_gtest(test_config_errors LABEL "launch" SOURCES test_config_errors.cpp LIBS rhid_process_harness TIMEOUT 120)
 target_compile_definitions(test_config_errors PRIVATE SIM_WORLD_EXE="$<TARGET_FILE:sim_world>"
-                           HUB_EXE="$<TARGET_FILE:hub>" ROBOT_AGENT_EXE="$<TARGET_FILE:robot_agent>")
-add_dependencies(test_config_errors sim_world hub robot_agent)
+                           HUB_EXE="$<TARGET_FILE:hub>" ROBOT_AGENT_EXE="$<TARGET_FILE:robot_agent>"
+                           RHID_LAUNCH_EXE="$<TARGET_FILE:rhid_launch>")
+add_dependencies(test_config_errors sim_world hub robot_agent rhid_launch)

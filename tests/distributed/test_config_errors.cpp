@@ -69,6 +69,14 @@ class ConfigErrors : public ::testing::Test {
     if (edit) edit(a);
     return write("agent.json", a);
   }
+  // A shipped scenario (configs/scenarios/NAME.json) with absolute paths, changed by `edit`.
+  fs::path scenario(const std::string& name, const std::function<void(json&)>& edit) {
+    json sc = readJson(kSource / "configs/scenarios" / (name + ".json"));
+    for (const char* k : {"urdf", "nominal", "true"})
+      sc["robot"][k] = (kSource / "configs/scenarios" / sc["robot"][k].get<std::string>()).lexically_normal().string();
+    edit(sc);
+    return write("scenario.json", sc);
+  }
   fs::path write(const std::string& name, const json& j) {
     const fs::path p = dir_ / name;
     std::ofstream(p) << j.dump(2);
@@ -211,11 +219,7 @@ TEST_F(ConfigErrors, AgentTaskAndMissionTogether) {
 // Targets out of the arm's reach: the youBot's end effector reaches heights of -0.087 to
 // 0.727 m whatever the base does; a goal at 0.95 m is refused at load, not chased.
 TEST_F(ConfigErrors, ScenarioGoalAboveTheReach) {
-  json sc = readJson(kSource / "configs/scenarios/exp1_a.json");
-  for (const char* k : {"urdf", "nominal", "true"})
-    sc["robot"][k] = (kSource / "configs/scenarios" / sc["robot"][k].get<std::string>()).lexically_normal().string();
-  sc["goal"]["position"][2] = 0.95;
-  const fs::path f = write("scenario.json", sc);
+  const fs::path f = scenario("exp1_a", [](json& sc) { sc["goal"]["position"][2] = 0.95; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,
               "/goal/position", "unreachable height z = 0.950 m (the end effector reaches -0.087 to 0.727 m)");
 }
@@ -253,18 +257,89 @@ TEST_F(ConfigErrors, AgentOrientationFrameNotTheEndEffector) {
 }
 
 TEST_F(ConfigErrors, ScenarioPlantMeasurementOfAnotherFrame) {
-  json sc = readJson(kSource / "configs/scenarios/exp1_a.json");
-  for (const char* k : {"urdf", "nominal", "true"})
-    sc["robot"][k] = (kSource / "configs/scenarios" / sc["robot"][k].get<std::string>()).lexically_normal().string();
-  sc["controller"]["position"]["frame"] = "arm_link_5";
-  const fs::path f = write("scenario.json", sc);
+  const fs::path f = scenario("exp1_a", [](json& sc) { sc["controller"]["position"]["frame"] = "arm_link_5"; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,
               "/controller/position/frame", "got \"arm_link_5\"");
-  sc["measurement"] = "forward_kinematics";  // measures at the task's frame: accepted
-  write("scenario.json", sc);
+  scenario("exp1_a", [](json& sc) {  // forward kinematics measures at the task's frame: accepted
+    sc["controller"]["position"]["frame"] = "arm_link_5";
+    sc["measurement"] = "forward_kinematics";
+  });
   const Outcome o = run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string());
   EXPECT_NE(o.status, 2) << o.out;  // it loads and runs (its acceptance is another matter)
   EXPECT_EQ(o.out.find("/controller/position/frame"), std::string::npos) << o.out;
+}
+
+// Integers are range-checked before they are narrowed: 4294967297 is not 1, nor 4294967301 5.
+TEST_F(ConfigErrors, WorldRobotIdThatWrapsAround) {
+  const fs::path f = world([](json& w) { w["robots"][0]["id"] = 4294967297LL; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/robots/0/id",
+              "an integer from 1 to 999, got the number 4294967297");
+}
+
+TEST_F(ConfigErrors, AgentTbgOrderThatWrapsAround) {
+  const fs::path f = agent([](json& a) { a["controller"]["tbg_order"] = 4294967301LL; });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/tbg_order", "an integer from");
+}
+
+TEST_F(ConfigErrors, WorldNegativeMocapSeed) {
+  const fs::path f = world([](json& w) { w["mocap"]["seed"] = -1; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/mocap/seed", "an integer from 0 to 2147483647");
+}
+
+TEST_F(ConfigErrors, WorldObjectWithAZeroHalfExtent) {
+  const fs::path f = world([](json& w) { w["objects"][0]["half_extents"] = {0.02, 0.0, 0.05}; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/objects/0/half_extents",
+              "three positive half extents");
+}
+
+TEST_F(ConfigErrors, WorldBinWallThickerThanTheBin) {
+  const fs::path f = world([](json& w) { w["bins"][0]["wall_thickness"] = 1.0; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/bins/0/outer_half_xy",
+              "half sizes > wall_thickness");
+}
+
+TEST_F(ConfigErrors, WorldTimeoutBeyondTheLongestRun) {
+  const fs::path f = world([](json& w) { w["agent_timeout_s"] = 1e300; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/agent_timeout_s", "at most 1e6");
+}
+
+TEST_F(ConfigErrors, AgentControlPointOnAnUnknownLink) {
+  const fs::path f = agent([](json& a) { a["controller"]["obstacles"]["control_points"][0]["frame"] = "arm_link_9"; });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/obstacles/control_points/0/frame",
+              "expected a link of");
+}
+
+TEST_F(ConfigErrors, ScenarioDurationBeyondTheLongestRun) {
+  // Before the bound, 1e300 s overflowed the step count to a negative one: no step ran, and
+  // the zero-initialised errors passed the acceptance.
+  const fs::path f = scenario("exp4_rhid", [](json& sc) { sc["duration"] = 1e300; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f, "/duration",
+              "a time in seconds, > 0 and at most 1e6");
+}
+
+// Options: NaN and the infinities are refused (CLI11's own range checks let NaN through), and a
+// scenario takes no option of a distributed run. Exit 2 and one line naming the option.
+TEST_F(ConfigErrors, OptionsThatAreNotFiniteOrDoNotApply) {
+  const fs::path w = world();
+  for (const std::string value : {"nan", "inf", "1e300", "-1", "x"}) {
+    const Outcome o = run(SIM_WORLD_EXE, common(w) + " --clock lockstep --duration " + value);
+    EXPECT_EQ(o.status, 2) << value << ": " << o.out;
+    EXPECT_NE(o.out.find("--duration"), std::string::npos) << value << ": " << o.out;
+    EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
+  }
+  const Outcome seed = run(SIM_WORLD_EXE, common(w) + " --clock lockstep --seed -5");
+  EXPECT_EQ(seed.status, 2) << seed.out;
+  EXPECT_NE(seed.out.find("--seed"), std::string::npos) << seed.out;
+  const fs::path sc = kSource / "configs/scenarios/exp1_a.json";
+  const Outcome both = run(SIM_WORLD_EXE, "--scenario " + sc.string() + " --duration 60 --out " + (dir_ / "out").string());
+  EXPECT_EQ(both.status, 2) << both.out;
+  EXPECT_NE(both.out.find("--duration"), std::string::npos) << both.out;
+  for (const std::string option : {"--timeout-ready nan", "--grace nan", "--timeout inf", "--timeout-exit -1"}) {
+    const Outcome o = run(RHID_LAUNCH_EXE, w.string() + " --out " + (dir_ / "launch").string() + " " + option);
+    EXPECT_EQ(o.status, 2) << option << ": " << o.out;
+    EXPECT_NE(o.out.find(option.substr(0, option.find(' '))), std::string::npos) << option << ": " << o.out;
+    EXPECT_FALSE(fs::exists(dir_ / "launch")) << option;
+  }
 }
 
 TEST_F(ConfigErrors, HubRepeatedKey) {

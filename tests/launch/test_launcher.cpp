@@ -84,10 +84,12 @@ json agentResult(bool passed) {
                {"orientation_error", 1.0e-3}, {"passed", passed}}}}}}};
 }
 
+// The fakes exit within milliseconds of SIGTERM: a grace of 10 s costs a passing test nothing
+// and keeps a fake stalled by a loaded machine from being SIGKILLed (the tests check exits).
 Process& startLauncher(ProcessHarness& h, const fs::path& config, std::vector<std::string> extra = {},
-                       const std::string& timeout_ready = "60") {
+                       const std::string& timeout_ready = "60", const std::string& grace = "10") {
   std::vector<std::string> argv = {RHID_LAUNCH_EXE, config.string(), "--out", (h.dir() / "run").string(),
-                                   "--timeout-ready", timeout_ready, "--grace", "2"};
+                                   "--timeout-ready", timeout_ready, "--grace", grace};
   argv.insert(argv.end(), extra.begin(), extra.end());
   return h.start({"rhid_launch", argv});
 }
@@ -106,7 +108,10 @@ TEST(Launcher, RunsSimHubAndTwoAgentsToTheEndAndPasses) {
   RunSpec run;
   run.sim = {{"wait_for_readers", 4}};  // hub, both agents and the launcher's monitor
   run.hub = {{"result", {{"passed", true}, {"frames", 360}}}};
-  for (auto& a : run.agents) a = {{"states", {"approach_object", "grasp"}}, {"state_duration", 1.5}, {"result", agentResult(true)}};
+  // 3 s per state, so that at least two of the launcher's once-a-second progress lines fall in
+  // the first state even when start-up on a loaded machine is late.
+  run.duration = 6.0;
+  for (auto& a : run.agents) a = {{"states", {"approach_object", "grasp"}}, {"state_duration", 3.0}, {"result", agentResult(true)}};
   auto& l = startLauncher(h, run.write(h));
   const auto e = l.waitExit(180s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
@@ -215,12 +220,12 @@ TEST(Launcher, AProcessThatNeverGetsReadyIsNamedWithItsLastLogLines) {
   RunSpec run;
   run.duration = 600;
   run.hub = {{"ready", "never"}};
-  auto& l = startLauncher(h, run.write(h), {}, "5");
+  auto& l = startLauncher(h, run.write(h), {}, "15");
   const auto e = l.waitExit(180s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
   EXPECT_EQ(e->code, 1) << l.diagnostics();
   const std::string err = l.stderrText();
-  EXPECT_NE(err.find("hub did not signal ready within 5.0 s"), std::string::npos) << err;
+  EXPECT_NE(err.find("hub did not signal ready within 15.0 s"), std::string::npos) << err;
   EXPECT_NE(err.find("configured never to become ready"), std::string::npos) << err;  // its last log lines
   const json s = summaryOf(h);
   ASSERT_TRUE(s.is_object());
@@ -291,12 +296,18 @@ TEST(Launcher, AHubThatDoesNotExitAfterTheRunEndIsNamed) {
   run.duration = 1.0;
   run.sim = {{"wait_for_readers", 4}};
   run.hub = {{"end_with_run", false}};
-  auto& l = startLauncher(h, run.write(h), {"--timeout-exit", "2"});
+  auto& l = startLauncher(h, run.write(h), {"--timeout-exit", "10"});
   const auto e = l.waitExit(180s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
   EXPECT_EQ(e->code, 1);
-  EXPECT_NE(l.stderrText().find("hub did not exit within 2.0 s after sim_world ended the run"), std::string::npos)
-      << l.diagnostics();
+  // The line names the processes still running: the hub, and an agent too if a loaded machine
+  // kept one from exiting within the 10 s.
+  const std::string err = l.stderrText();
+  const auto at = err.find(" did not exit within 10.0 s after sim_world ended the run");
+  ASSERT_NE(at, std::string::npos) << l.diagnostics();
+  const std::string line = err.substr(err.rfind('\n', at) + 1, at - err.rfind('\n', at) - 1);
+  EXPECT_NE(line.find("hub"), std::string::npos) << line;
+  EXPECT_EQ(line.find("sim_world"), std::string::npos) << line;
   const json s = summaryOf(h);
   ASSERT_TRUE(s.is_object());
   EXPECT_EQ((*processIn(s, "sim_world"))["exit"], json({{"code", 0}}));
@@ -336,7 +347,7 @@ TEST_P(LauncherSignal, MidRunLeavesNoProcessBehind) {
   run.hub = {{"ignore_sigterm", true}};
   run.agents[0] = {{"grandchild", {{"ignore_sigterm", true}}}};
   run.agents[1] = {{"grandchild", {{"new_session", true}, {"parent_death_signal", false}}}};
-  auto& l = startLauncher(h, run.write(h));
+  auto& l = startLauncher(h, run.write(h), {}, "60", "2");  // the hub ignores SIGTERM: SIGKILL after 2 s
   ASSERT_TRUE(l.waitForOutput("all 4 processes are ready", 120s)) << l.diagnostics();
   ASSERT_TRUE(l.waitForOutput("robot 2: ", 60s)) << l.diagnostics();  // a progress line of the running phase
 
@@ -448,7 +459,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadConfig{"DomainOutOfRange", [](json& c) { c["domain"] = 500; }, "/domain", "0..230 or \"auto\""},
         BadConfig{"OwnCpuNotABoolean", [](json& c) { c["sim_world_own_cpu"] = "yes"; }, "/sim_world_own_cpu",
                   "true or false"},
-        BadConfig{"NegativeDuration", [](json& c) { c["duration"] = -1; }, "/duration", "a number > 0"},
+        BadConfig{"NegativeDuration", [](json& c) { c["duration"] = -1; }, "/duration", "a time in seconds, > 0"},
+        BadConfig{"DurationBeyondTheLongestRun", [](json& c) { c["duration"] = 1e300; }, "/duration",
+                  "a time in seconds, > 0 and at most 1e6"},
+        BadConfig{"RobotZero", [](json& c) { c["agents"][0]["robot"] = 0; }, "/agents/0/robot",
+                  "an integer from 1 to 999"},
+        BadConfig{"RobotIdThatWrapsAround", [](json& c) { c["agents"][0]["robot"] = 4294967297LL; },
+                  "/agents/0/robot", "an integer from 1 to 999, got the number 4294967297"},
+        BadConfig{"NegativeSeed", [](json& c) { c["seed"] = -1; }, "/seed", "an integer from 0 to 2147483647"},
         BadConfig{"NotExecutable", [](json& c) { c["hub"]["executable"] = "hub.behaviour.json"; },
                   "/hub/executable", "not executable"},
         BadConfig{"ClockDisagreesWithTheHubsFile",

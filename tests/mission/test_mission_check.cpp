@@ -161,6 +161,12 @@ TEST(MissionCheckCli, PrintsTheTableAndExitsWithTheVerdict) {
   EXPECT_NE(invalid.out.find("error: " + file.string() + ":"), std::string::npos) << invalid.out;
   EXPECT_NE(invalid.out.find("/robots/robot1/states/0/t_d: expected a time in seconds > 0"), std::string::npos)
       << invalid.out;
+  // Options out of range, NaN included: exit 3 (usage), naming the option.
+  for (const std::string option : {"--limit-fraction nan", "--limit-fraction -1", "--floor nan", "--tbg-order 4"}) {
+    const Command o = runCommand(exe + " check " + test::exampleMissionPath().string() + " " + option);
+    EXPECT_EQ(o.status, 3) << option << ": " << o.out;
+    EXPECT_NE(o.out.find(option.substr(0, option.find(' '))), std::string::npos) << option << ": " << o.out;
+  }
   const Command help = runCommand(exe + " check --help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("--tbg-order"), std::string::npos);

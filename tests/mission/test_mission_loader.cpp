@@ -95,6 +95,12 @@ ordered_json& r2(ordered_json& m, int state) { return m["robots"]["robot2"]["sta
 
 std::vector<BadCase> badCases() {
   return {
+      {"missing_urdf", [](ordered_json& m) { m["robots"]["robot1"]["urdf"] = "/nonexistent/youbot.urdf"; },
+       "/robots/robot1/urdf", "an existing robot description file (/nonexistent/youbot.urdf cannot be opened)", "\"urdf\""},
+      {"robot_id_zero", [](ordered_json& m) { m["robots"]["robot1"]["robot_id"] = 0; }, "/robots/robot1/robot_id",
+       "an integer from 1 to 999", "\"robot_id\""},
+      {"robot_id_that_wraps_around", [](ordered_json& m) { m["robots"]["robot2"]["robot_id"] = 4294967298LL; },
+       "/robots/robot2/robot_id", "an integer from 1 to 999, got the number 4294967298", "\"robot_id\""},
       {"missing_field", [](ordered_json& m) { r1(m, 0).erase("t_d"); }, "/robots/robot1/states/0/t_d",
        "this required field (it is missing)", "{"},
       {"unknown_field", [](ordered_json& m) { r1(m, 1)["t_D"] = 4.0; }, "/robots/robot1/states/1/t_D",

@@ -81,7 +81,7 @@ std::optional<launch::ExitStatus> Process::exitStatus() {
     // Let the pump read what the process wrote before it exited (EOF on both pipes), so that
     // output checks after an exit see all of it. A descendant still holding the pipes open
     // must not block this forever.
-    harness_->cv_.wait_for(lock, std::chrono::seconds(2), [&] { return out_fd_ < 0 && err_fd_ < 0; });
+    harness_->cv_.wait_for(lock, std::chrono::seconds(10), [&] { return out_fd_ < 0 && err_fd_ < 0; });
     return exit_;
   }
   return std::nullopt;

@@ -22,5 +22,5 @@ foreach(exe sim_world hub robot_agent)
 endforeach()
 
 add_executable(rhid_launch apps/rhid_launch.cpp)
-target_link_libraries(rhid_launch PRIVATE rhid_launch_lib CLI11::CLI11)
+target_link_libraries(rhid_launch PRIVATE rhid_launch_lib rhid_process CLI11::CLI11)
 rhid_target_defaults(rhid_launch)

@@ -23,6 +23,7 @@
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
 #include "rhid/common/process.hpp"
+#include "rhid/common/limits.hpp"
 #include "rhid/control/controller_config.hpp"
 #include "rhid/dds/run_mode.hpp"
 #include "rhid/model/pose_msg.hpp"
@@ -76,6 +77,8 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   c.measure_mocap = root.choice("measurement", {"mocap", "forward_kinematics"}) == "mocap";
   requireEndEffectorFrames(c.controller, ctl,
                            "the agent measures the end_effector link, by mocap or by forward kinematics");
+  const Model model = loadModel(c.urdf, loadParameters(c.parameters));
+  requireKnownFrames(c.controller, model, ctl);
   if (root.has("task") == root.has("mission")) root.fail("task", "exactly one of \"task\" (one goal) and \"mission\" (a mission file)");
   if (root.has("task")) {
     JsonObject task = root.object("task");
@@ -89,14 +92,10 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
       if (!goal.has("orientation") || goal.boolean("orientation")) goal.fail("quaternion_wxyz", "a goal orientation, or \"orientation\": false");
       t.goal.orientation = false;
     }
-    {
-      const Model model = loadModel(c.urdf, loadParameters(c.parameters));
-      if (const std::string why = mission::heightProblem(mission::reachableHeights(model), t.goal.p.z(), 0.0);
-          !why.empty())
-        goal.fail("position", "a position the end effector can reach; " + why);
-    }
+    if (const std::string why = mission::heightProblem(mission::reachableHeights(model), t.goal.p.z(), 0.0); !why.empty())
+      goal.fail("position", "a position the end effector can reach; " + why);
     goal.finish();
-    t.goal.t_f = task.positive("t_f");
+    t.goal.t_f = task.seconds("t_f");
     t.start_s = task.nonNegative("start_s");
     JsonObject acc = task.object("acceptance");
     t.position_threshold = acc.positive("final_position_error_m");
@@ -113,7 +112,7 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   c.telemetry_decimation = tel.integer("decimation");
   if (c.telemetry_decimation < 1) tel.fail("decimation", "an integer >= 1");
   tel.finish();
-  if (root.has("peer_timeout_s")) c.peer_timeout_s = root.positive("peer_timeout_s");
+  if (root.has("peer_timeout_s")) c.peer_timeout_s = root.seconds("peer_timeout_s");
   root.finish();
   return c;
 }
@@ -178,7 +177,7 @@ int main(int argc, char** argv) {
   CLI::App app{"robot_agent: the RHID controller of one robot at 1 kHz, on DDS."};
   process::CommonOptions opt;
   int robot_id = 0;
-  app.add_option("--robot", robot_id, "robot id (as in the world file)")->required()->check(CLI::Range(1, 999));
+  app.add_option("--robot", robot_id, "robot id (as in the world file)")->required()->check(CLI::Range(kMinRobotId, kMaxRobotId));
   process::addCommonOptions(app, opt);
   if (const int rc = process::parse(app, argc, argv, "robot_agent"); rc >= 0) return rc;
   const std::string name = "robot_agent_" + std::to_string(robot_id);

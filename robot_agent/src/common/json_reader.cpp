@@ -1,10 +1,14 @@
 #include "rhid/common/json_reader.hpp"
 
+#include "rhid/common/limits.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <sstream>
 
 namespace rhid {
@@ -286,10 +290,31 @@ double JsonObject::nonNegative(const std::string& key) {
   return d;
 }
 
+double JsonObject::seconds(const std::string& key) {
+  const double d = number(key);
+  if (!(d > 0.0) || d > kMaxSeconds) fail(key, "a time in seconds, > 0 and at most 1e6", &value_.at(key));
+  return d;
+}
+
 int JsonObject::integer(const std::string& key) {
+  return integer(key, std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+}
+
+int JsonObject::integer(const std::string& key, int min, int max) {
   const auto& v = at(key);
-  if (!v.is_number_integer()) fail(key, "an integer", &v);
-  return v.get<int>();
+  const std::string expected = "an integer from " + std::to_string(min) + " to " + std::to_string(max);
+  if (!v.is_number_integer()) fail(key, expected, &v);
+  // Compared before narrowing: get<int>() of 4294967301 would be 5.
+  bool in_range = false;
+  if (v.is_number_unsigned()) {
+    const std::uint64_t u = v.get<std::uint64_t>();
+    in_range = max >= 0 && u <= static_cast<std::uint64_t>(max) && (min <= 0 || u >= static_cast<std::uint64_t>(min));
+  } else {
+    const std::int64_t i = v.get<std::int64_t>();
+    in_range = i >= min && i <= max;
+  }
+  if (!in_range) fail(key, expected, &v);
+  return static_cast<int>(v.get<std::int64_t>());
 }
 
 bool JsonObject::boolean(const std::string& key) {

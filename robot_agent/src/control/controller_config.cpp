@@ -40,6 +40,25 @@ void requireEndEffectorFrames(const ControllerConfig& config, const JsonObject& 
                   *frame + "\"");
 }
 
+void requireKnownFrames(const ControllerConfig& config, const Model& model, const JsonObject& json) {
+  auto require = [&](const std::string& pointer, const std::string& frame) {
+    if (model.hasFrame(frame)) return;
+    std::string links;
+    for (const auto& f : model.frames) links += (links.empty() ? "" : ", ") + f.name;
+    throw Error(json.file() + ": " + pointer + ": expected a link of " + model.urdf_file.string() + " (" + links +
+                "), got \"" + frame + "\"");
+  };
+  if (config.type == "hqp") {
+    require(json.pointer("position") + "/frame", config.hqp.frame);
+    return;
+  }
+  require(json.pointer("position") + "/frame", config.rhid.position.frame);
+  require(json.pointer("orientation") + "/frame", config.rhid.orientation.frame);
+  const auto& points = config.rhid.obstacles.points;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    require(json.pointer("obstacles") + "/control_points/" + std::to_string(i) + "/frame", points[i].frame);
+}
+
 ControllerConfig readControllerConfig(JsonObject& json) {
   ControllerConfig cfg;
   cfg.type = json.choice("type", {"rhid", "pd", "hqp"});

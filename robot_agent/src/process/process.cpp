@@ -1,8 +1,12 @@
 #include "rhid/common/process.hpp"
 
+#include <cerrno>
+#include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <unistd.h>
@@ -17,6 +21,24 @@ void onSignal(int sig) {
   g_stop.store(true);
 }
 }  // namespace
+
+CLI::Validator finiteRange(double min, double max, bool min_exclusive) {
+  std::ostringstream range;
+  range << (min_exclusive ? "(" : "[") << min << ", " << max << "]";
+  const std::string expected = "a finite number in " + range.str();
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+          return "expected " + expected + ", got \"" + text + "\"";
+        if (v > max || (min_exclusive ? !(v > min) : !(v >= min)))
+          return "expected " + expected + ", got " + text;
+        return {};
+      },
+      "NUMBER in " + range.str(), "finiteRange");
+}
 
 CLI::Option* addCommonOptions(CLI::App& app, CommonOptions& o, bool config_required) {
   CLI::Option* config = app.add_option("--config", o.config, "configuration file (JSON)");

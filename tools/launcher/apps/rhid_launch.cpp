@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "rhid/common/process.hpp"
 #include "rhid/launch/launcher.hpp"
 
 int main(int argc, char** argv) {
@@ -29,16 +30,16 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cyclone", "fast"}));
   app.add_option("--domain", domain, "DDS domain id, overriding the config's \"domain\"")->check(CLI::Range(0, 230));
   app.add_option("--timeout-ready", o.timeout_ready, "seconds each process has to signal ready")
-      ->check(CLI::PositiveNumber)
+      ->check(rhid::process::positiveSeconds())
       ->capture_default_str();
   app.add_option("--grace", o.grace, "seconds between SIGTERM and SIGKILL when stopping processes")
-      ->check(CLI::NonNegativeNumber)
+      ->check(rhid::process::nonNegativeSeconds())
       ->capture_default_str();
   app.add_option("--timeout-exit", o.timeout_exit, "seconds the other processes have to exit once sim_world ended the run")
-      ->check(CLI::PositiveNumber)
+      ->check(rhid::process::positiveSeconds())
       ->capture_default_str();
   app.add_option("--timeout", o.timeout, "seconds of wall time for the whole run (0: no limit)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(rhid::process::nonNegativeSeconds())
       ->capture_default_str();
   try {
     app.parse(argc, argv);

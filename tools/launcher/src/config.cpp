@@ -4,11 +4,13 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
+#include "rhid/common/limits.hpp"
 
 namespace fs = std::filesystem;
 
@@ -87,8 +89,7 @@ ProcessEntry readProcess(JsonObject o, Role role, const fs::path& base) {
   e.role = role;
   e.pointer = o.pointer();
   if (role == Role::RobotAgent) {
-    const int robot = o.integer("robot");
-    if (robot < 0) o.fail("robot", "a robot id >= 0", &o.raw("robot"));
+    const int robot = o.integer("robot", kMinRobotId, kMaxRobotId);  // robot_agent --robot takes the same
     e.robot = robot;
     e.name = "robot_agent_" + std::to_string(robot);
   } else {
@@ -156,7 +157,7 @@ LaunchConfig loadLaunchConfig(const fs::path& file_in) {
     root.fail("name", "a non-empty run name of letters, digits, '_', '.', '-'", &root.raw("name"));
   }
   c.clock = root.choice("clock", {"lockstep", "real_time"}) == "lockstep" ? ClockMode::Lockstep : ClockMode::RealTime;
-  c.duration = root.positive("duration");
+  c.duration = root.seconds("duration");
 
   const nlohmann::json& domain = root.raw("domain");
   if (domain.is_string() && domain.get<std::string>() == "auto") {
@@ -168,7 +169,7 @@ LaunchConfig loadLaunchConfig(const fs::path& file_in) {
     root.fail("domain", "an integer 0.." + std::to_string(dds::kMaxDomainId) + " or \"auto\"", &domain);
   }
 
-  if (root.has("seed")) c.seed = root.integer("seed");
+  if (root.has("seed")) c.seed = root.integer("seed", 0, std::numeric_limits<int>::max());
   if (root.has("dds_config")) {
     JsonObject dc = root.object("dds_config");
     if (dc.has("cyclone")) c.dds_config[dds::Vendor::Cyclone] = pathField(dc, "cyclone", base, false);

@@ -63,7 +63,9 @@ class JsonObject {
   double number(const std::string& key);
   double positive(const std::string& key);     // > 0
   double nonNegative(const std::string& key);  // >= 0
-  int integer(const std::string& key);
+  double seconds(const std::string& key);      // a time: > 0 and at most kMaxSeconds
+  int integer(const std::string& key);                      // any value an int holds
+  int integer(const std::string& key, int min, int max);    // min <= value <= max
   bool boolean(const std::string& key);
   std::string string(const std::string& key);
   // One of the listed words.

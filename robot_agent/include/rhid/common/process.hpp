@@ -11,6 +11,8 @@
 #include <spdlog/spdlog.h>
 #include <string>
 
+#include "rhid/common/limits.hpp"
+
 namespace rhid::process {
 
 struct CommonOptions {
@@ -25,6 +27,13 @@ struct CommonOptions {
 
 // The options every process takes; --config is required unless config_required is false.
 CLI::Option* addCommonOptions(CLI::App& app, CommonOptions& options, bool config_required = true);
+// Number checks for options that also refuse NaN and the infinities: CLI11's own Range,
+// PositiveNumber and NonNegativeNumber let NaN through (every comparison with it is false).
+// The value must lie in [min, max], or in (min, max] when min_exclusive.
+CLI::Validator finiteRange(double min, double max, bool min_exclusive = false);
+inline CLI::Validator positiveSeconds() { return finiteRange(0.0, rhid::kMaxSeconds, true); }
+inline CLI::Validator nonNegativeSeconds() { return finiteRange(0.0, rhid::kMaxSeconds, false); }
+
 // Parses; on --help prints and returns 0 via exit code; on a bad option prints one line.
 // Returns -1 when the program should continue.
 int parse(CLI::App& app, int argc, char** argv, const std::string& program);

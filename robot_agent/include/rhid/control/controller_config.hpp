@@ -40,6 +40,11 @@ ControllerConfig readControllerConfig(JsonObject& json);
 // controller object readControllerConfig read.
 void requireEndEffectorFrames(const ControllerConfig& config, const JsonObject& json, const std::string& why);
 
+// Every frame the controller names (position, orientation, the obstacle task's control points)
+// must be a link of the model: throws an Error naming json's file and the frame's pointer
+// otherwise (the model's own error would name only its URDF). `json` as above.
+void requireKnownFrames(const ControllerConfig& config, const Model& model, const JsonObject& json);
+
 std::unique_ptr<Controller> makeController(const Model& model, const ControllerConfig& config);
 
 }  // namespace rhid
