@@ -342,6 +342,25 @@ TEST_F(ConfigErrors, OptionsThatAreNotFiniteOrDoNotApply) {
   }
 }
 
+// The launcher checks the agents' robots against the world's before it starts anything.
+TEST_F(ConfigErrors, LaunchAgentsAndWorldRobotsDisagree) {
+  auto launchFile = [&](const std::function<void(json&)>& edit) {
+    json l = readJson(kExp5 / "launch_cyclone.json");
+    for (const char* role : {"sim_world", "hub"}) l[role]["config"] = (kExp5 / l[role]["config"].get<std::string>()).string();
+    for (json& a : l["agents"]) a["config"] = (kExp5 / a["config"].get<std::string>()).string();
+    edit(l);
+    return write("launch.json", l);
+  };
+  const std::string out = " --out " + (dir_ / "launch").string();
+  const fs::path stranger = launchFile([](json& l) { l["agents"][1]["robot"] = 3; });
+  expectError(run(RHID_LAUNCH_EXE, stranger.string() + out), stranger, "/agents/1/robot",
+              "expected a robot of " + (kExp5 / "world.json").string() + " (1, 2), got the number 3");
+  const fs::path missing = launchFile([](json& l) { l["agents"].erase(1); });
+  expectError(run(RHID_LAUNCH_EXE, missing.string() + out), missing, "/agents",
+              "an agent for every robot of " + (kExp5 / "world.json").string() + " (1, 2); robot 2 has none");
+  EXPECT_FALSE(fs::exists(dir_ / "launch"));
+}
+
 TEST_F(ConfigErrors, HubRepeatedKey) {
   const fs::path f = dir_ / "hub.json";
   json h = readJson(kExp5 / "hub.json");

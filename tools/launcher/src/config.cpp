@@ -123,6 +123,34 @@ void checkClockAgrees(const ProcessEntry& e, ClockMode run_clock, const std::str
                 e.config.string() + " has \"clock\": \"" + theirs + "\" (every process of a run uses the same clock)");
 }
 
+// The agents' robots and the world's must be the same set: an agent of a robot the world lacks
+// would wait for joint states that never come, and sim_world waits for an agent per robot. A
+// world file that cannot be read, or has no "robots" array of integer ids, is left to sim_world.
+void checkAgentsMatchTheWorld(const LaunchConfig& c, const std::string& run_file) {
+  std::ifstream in(c.sim_world.config);
+  if (!in) return;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_object() || !j.contains("robots") || !j["robots"].is_array()) return;
+  std::set<long long> world;
+  for (const auto& r : j["robots"]) {
+    if (!r.is_object() || !r.contains("id") || !r["id"].is_number_integer()) return;
+    world.insert(r["id"].get<long long>());
+  }
+  std::string ids;
+  for (long long id : world) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+  std::set<long long> agents;
+  for (const ProcessEntry& e : c.agents) {
+    agents.insert(e.robot);
+    if (!world.count(e.robot))
+      throw Error(run_file + ": " + e.pointer + "/robot: expected a robot of " + c.sim_world.config.string() + " (" +
+                  ids + "), got the number " + std::to_string(e.robot));
+  }
+  for (long long id : world)
+    if (!agents.count(id))
+      throw Error(run_file + ": /agents: expected an agent for every robot of " + c.sim_world.config.string() + " (" +
+                  ids + "); robot " + std::to_string(id) + " has none");
+}
+
 }  // namespace
 
 fs::path defaultExecutable(Role role) {
@@ -199,6 +227,7 @@ LaunchConfig loadLaunchConfig(const fs::path& file_in) {
   // --clock): all must agree, or the run would mix lockstep and real-time QoS and waits.
   checkClockAgrees(c.hub, c.clock, fname);
   for (const ProcessEntry& e : c.agents) checkClockAgrees(e, c.clock, fname);
+  checkAgentsMatchTheWorld(c, fname);
   return c;
 }
 
