@@ -172,6 +172,8 @@ int main(int argc, char** argv) {
     std::set<int> gone;
     std::uint64_t frames_done = 0, rewrites = 0;
     bool finished = false, sim_seen = false, sim_gone = false;
+    bool sim_lapsing = false;           // sim_world's clock has no live writer ...
+    Clock::time_point sim_lapse_start;  // ... since then
     msg::ObstacleSet set{};
     std::vector<msg::RobotPose> last_poses, frame_poses;
     last_poses.reserve(cfg.world.robots.size());
@@ -365,10 +367,17 @@ int main(int argc, char** argv) {
       const dds::ReaderStatus cs = sim_clock.status();
       if (cs.alive_writers > 0) sim_seen = true;
       // The final clock may arrive, and sim_world exit, between the take and the status: read
-      // once more before calling it gone.
+      // once more before calling it gone. And a lapse shorter than kGoneAfterLapse is a stalled
+      // process on a loaded machine, not a dead one.
       if (sim_seen && cs.alive_writers == 0 && !finished)
         sim_clock.takeEach([&](const msg::SimClock& c) { finished = finished || c.finished; });
-      if (sim_seen && cs.alive_writers == 0 && !finished) {
+      if (cs.alive_writers > 0 || finished || !sim_seen) {
+        sim_lapsing = false;
+      } else if (!sim_lapsing) {
+        sim_lapsing = true;
+        sim_lapse_start = Clock::now();
+      }
+      if (sim_lapsing && Clock::now() - sim_lapse_start >= dds::kGoneAfterLapse) {
         log->error("sim_world is gone (its clock lost liveliness) before the run ended");
         sim_gone = true;
         break;

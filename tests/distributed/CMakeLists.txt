@@ -2,7 +2,9 @@
 # hub and robot_agent on the distributed Exp. 1, every vendor pairing, determinism, signals,
 # a killed agent, real-time mode. Each test owns a DDS domain through the process harness.
 rhid_add_gtest(test_distributed LABEL "distributed" SOURCES test_distributed.cpp LIBS rhid_process_harness TIMEOUT 600)
-target_compile_definitions(test_distributed PRIVATE RHID_LAUNCH_EXE="$<TARGET_FILE:rhid_launch>")
+target_compile_definitions(test_distributed PRIVATE RHID_LAUNCH_EXE="$<TARGET_FILE:rhid_launch>"
+                           SIM_WORLD_EXE="$<TARGET_FILE:sim_world>" HUB_EXE="$<TARGET_FILE:hub>"
+                           ROBOT_AGENT_EXE="$<TARGET_FILE:robot_agent>")
 add_dependencies(test_distributed rhid_launch sim_world hub robot_agent)
 
 # The paper's Exp. 5 (two robots, the shipped mission) on Cyclone DDS and across vendors.

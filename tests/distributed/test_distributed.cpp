@@ -1,13 +1,15 @@
 // The distributed Exp. 1 through rhid_launch with the real processes: it passes (<= 5 mm and
 // <= 0.01 at t_f, as in one process) with every vendor pairing in lockstep; two lockstep runs
 // give identical telemetry; SIGINT and SIGTERM to the launcher leave no process; a killed agent
-// is reported by name while sim_world holds its robot; real time runs and reports its deadline
-// misses. Nothing is timed: timeouts are generous.
+// is reported by name while sim_world holds its robot; a killed sim_world is named by the hub and
+// the agent, a stalled one is waited for; real time runs and reports its deadline misses.
+// Nothing is timed: timeouts are generous.
 
 #include <signal.h>
 
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -210,6 +212,81 @@ TEST(Distributed, AKilledAgentIsNamedAndItsRobotHeld) {
   EXPECT_EQ(sim["steps"], 20000) << "sim_world went on to the end of the run";
   EXPECT_TRUE(sim["robots"][0]["held"].get<bool>()) << sim.dump(2);
   std::printf("agent killed; sim_world held robot 1 from step %lld\n", sim["robots"][0]["held_at_step"].get<long long>());
+  EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+}
+
+// sim_world killed mid-run, without the launcher (which would stop the others at once): the hub
+// and the agent each notice it by its clock's liveliness, name it, and exit 4.
+// The lockstep Exp. 1's sim_world, hub and agent started by the harness itself, without the
+// launcher (which would stop the others as soon as one of them stops).
+struct ThreeProcesses {
+  Process *sim, *hub, *agent;
+  fs::path out;
+};
+ThreeProcesses startWithoutTheLauncher(ProcessHarness& h, const std::string& tag, double duration) {
+  RunSpec run;
+  run.write(h, tag);  // agent.json and hub.json
+  const fs::path dir = h.dir() / tag;
+  const std::string common = " --domain " + std::to_string(h.domain()) + " --dds cyclone --out " + (dir / "out").string();
+  auto argv = [](const std::string& exe, const std::string& args) {
+    std::vector<std::string> v{exe};
+    std::istringstream in(args);
+    for (std::string a; in >> a;) v.push_back(a);
+    return v;
+  };
+  ThreeProcesses p;
+  p.out = dir / "out";
+  p.sim = &h.start({"sim_world", argv(SIM_WORLD_EXE, "--config " + (kExp1 / "world.json").string() + common +
+                                                         " --clock lockstep --duration " + std::to_string(duration))});
+  p.hub = &h.start({"hub", argv(HUB_EXE, "--config " + (dir / "hub.json").string() + common)});
+  p.agent = &h.start({"robot_agent", argv(ROBOT_AGENT_EXE, "--robot 1 --config " + (dir / "agent.json").string() + common)});
+  return p;
+}
+
+TEST(Distributed, AKilledSimWorldIsNamedByTheHubAndTheAgent) {
+  ProcessHarness h;
+  const ThreeProcesses p3 = startWithoutTheLauncher(h, "simkill", 600.0);
+  Process &sim = *p3.sim, &hub = *p3.hub, &agent = *p3.agent;
+  const fs::path dir = h.dir() / "simkill";
+  ASSERT_TRUE(sim.waitForOutput("agents and the hub are present", 120s)) << sim.diagnostics();
+  std::this_thread::sleep_for(1s);  // into the run (not a timing assumption: any moment of it will do)
+  ASSERT_TRUE(sim.running()) << sim.diagnostics();
+  sim.signal(SIGKILL);
+  for (Process* p : {&hub, &agent}) {
+    const auto e = p->waitExit(60s);
+    ASSERT_TRUE(e.has_value()) << p->diagnostics();
+    EXPECT_TRUE(e->exited && e->code == 4) << p->diagnostics();
+    EXPECT_NE(p->stderrText().find("sim_world is gone (its clock lost liveliness) before the run ended"), std::string::npos)
+        << p->diagnostics();
+    const json r = readJson(dir / "out" / (p->name() + (p == &agent ? "_1" : "") + ".result.json"));
+    ASSERT_TRUE(r.is_object()) << p->diagnostics();
+    EXPECT_FALSE(r["passed"].get<bool>()) << r.dump(2);
+  }
+  EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+}
+
+// sim_world stopped (SIGSTOP) for 3 s, longer than its clock's 2 s lockstep lease but shorter
+// than the lease plus kGoneAfterLapse (2 s): a stalled process, as a loaded machine makes one.
+// The hub and the agent wait for it, and the run ends normally.
+TEST(Distributed, AStalledSimWorldIsNotTakenForADeadOne) {
+  ProcessHarness h;
+  const ThreeProcesses p3 = startWithoutTheLauncher(h, "simstall", 40.0);
+  Process &sim = *p3.sim, &hub = *p3.hub, &agent = *p3.agent;
+  ASSERT_TRUE(sim.waitForOutput("agents and the hub are present", 120s)) << sim.diagnostics();
+  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(sim.running()) << sim.diagnostics();
+  sim.signal(SIGSTOP);
+  std::this_thread::sleep_for(3s);
+  sim.signal(SIGCONT);
+  for (Process* p : {&sim, &hub, &agent}) {
+    const auto e = p->waitExit(300s);
+    ASSERT_TRUE(e.has_value()) << p->diagnostics();
+    EXPECT_TRUE(e->exited && e->code == 0) << p->diagnostics();
+    EXPECT_EQ(p->stderrText().find("is gone"), std::string::npos) << p->diagnostics();
+  }
+  const json r = readJson(p3.out / "robot_agent_1.result.json");
+  ASSERT_TRUE(r.is_object());
+  EXPECT_TRUE(r["passed"].get<bool>()) << r.dump(2);
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
 }
 

@@ -390,6 +390,8 @@ int main(int argc, char** argv) {
     double input_wait_s = 0.0;
 
     bool sim_seen = false, sim_gone = false;
+    bool sim_lapsing = false;           // sim_world's clock has no live writer ...
+    Clock::time_point sim_lapse_start;  // ... since then
     auto last_peer_check = Clock::now();
     auto last_status_write = Clock::now();
     // The run ends with sim_world's last clock; joint states taken before it are still answered.
@@ -401,11 +403,17 @@ int main(int argc, char** argv) {
         if (cs.alive_writers > 0) sim_seen = true;
         if (sim_seen && cs.alive_writers == 0) {
           sim_clock.takeEach([&](const msg::SimClock& c) { finished = finished || c.finished; });
-          if (!finished) {
+          if (finished) break;  // it ended the run, then exited
+          // A lapse shorter than kGoneAfterLapse is a stalled process, not a dead one.
+          if (!sim_lapsing) sim_lapse_start = Clock::now();
+          sim_lapsing = true;
+          if (Clock::now() - sim_lapse_start >= dds::kGoneAfterLapse) {
             log->error("sim_world is gone (its clock lost liveliness) before the run ended");
             sim_gone = true;
+            break;
           }
-          break;
+        } else {
+          sim_lapsing = false;
         }
       }
       // The next joint state of this robot: in lockstep every step in order, in real time the newest.

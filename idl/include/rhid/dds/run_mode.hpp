@@ -8,6 +8,7 @@
 // checks that the hub's and the agents' config files say the same).
 
 #include <algorithm>
+#include <chrono>
 #include <string>
 
 #include "rhid/dds/participant.hpp"
@@ -34,5 +35,10 @@ TopicSpec runTopic(RunMode mode) {
 // JointState in its own partition and an agent reads only its robot's, so no joint state goes
 // to an agent that would drop it (docs/dds-topics.md).
 inline std::string robotPartition(int robot_id) { return "robot" + std::to_string(robot_id); }
+
+// A peer is taken as gone when its writer has had no liveliness for this long on end, on top of
+// the lease: a process stalled by a loaded machine for a lease period comes back, a dead one
+// does not (the hub and the agents watching sim_world's clock).
+inline constexpr std::chrono::seconds kGoneAfterLapse{2};
 
 }  // namespace rhid::dds
