@@ -81,5 +81,5 @@ rhid_target_defaults(rhid_dds)
 
 # --- tools
 add_executable(rhid_dds_probe apps/rhid_dds_probe.cpp)
-target_link_libraries(rhid_dds_probe PRIVATE rhid_dds CLI11::CLI11)
+target_link_libraries(rhid_dds_probe PRIVATE rhid_dds rhid_process CLI11::CLI11)
 rhid_target_defaults(rhid_dds_probe)

@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "rhid/common/process.hpp"
 #include "rhid/dds/introspection.hpp"
 #include "rhid/dds/participant.hpp"
 
@@ -362,6 +363,7 @@ int main(int argc, char** argv) {
     c->add_option("--partition", o.partition,
                   "DDS partition (default: the default partition; a run's joint states are in robot<id>)");
     c->add_option("--timeout", o.timeout_s, "seconds to wait for readers (pub) or for the samples (sub)")
+        ->check(rhid::process::positiveSeconds())
         ->capture_default_str();
     c->add_flag("--quiet", o.quiet, "no line per sample");
     c->add_option("--keys", o.keys, "key values (robot ids, frame ids ...); pub: one sample per key per index")
@@ -374,8 +376,11 @@ int main(int argc, char** argv) {
   };
   CLI::App* pub = app.add_subcommand("pub", "publish pattern samples");
   common(pub);
-  pub->add_option("--rate", o.rate_hz, "indices per second (0 = as fast as possible)")->capture_default_str();
+  pub->add_option("--rate", o.rate_hz, "indices per second (0 = as fast as possible)")
+      ->check(rhid::process::finiteRange(0.0, 1e6))
+      ->capture_default_str();
   pub->add_option("--wait-matched", o.wait_matched, "wait for this many matched readers per type before publishing")
+      ->check(CLI::Range(0, 1000))
       ->capture_default_str();
   pub->add_option("--dispose", o.dispose, "after publishing, dispose these keys")->delimiter(',');
   pub->add_flag("--hold", o.hold, "after publishing, stay alive until SIGINT/SIGTERM (transient-local history)");
