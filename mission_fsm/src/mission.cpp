@@ -192,7 +192,7 @@ Mission loadMission(const std::filesystem::path& file) {
     const std::string urdf = r.string("urdf");
     if (urdf.empty()) r.fail("urdf", "the path of the robot description (URDF), relative to the mission file", r.peek("urdf"));
     spec.urdf = std::filesystem::path(urdf).is_absolute() ? std::filesystem::path(urdf) : file.parent_path() / urdf;
-    if (!std::ifstream(spec.urdf))
+    if (!std::filesystem::is_regular_file(spec.urdf) || !std::ifstream(spec.urdf))
       r.fail("urdf", "an existing robot description file (" + spec.urdf.string() + " cannot be opened)", r.peek("urdf"));
     JsonObject start = r.object("start");
     start.allowOnly({"q", "gripper"});

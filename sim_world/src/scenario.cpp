@@ -83,7 +83,7 @@ ScenarioObstacle readObstacle(JsonObject& o) {
   }
   if (o.has("path")) {
     for (JsonObject& w : o.objects("path")) {
-      Waypoint wp{w.nonNegative("t"), w.vector<3>("position")};
+      Waypoint wp{w.nonNegativeSeconds("t"), w.vector<3>("position")};
       if (!ob.path.empty() && !(wp.t > ob.path.back().t)) w.fail("t", "times increasing along the path");
       ob.path.push_back(wp);
       w.finish();
@@ -110,7 +110,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
   const std::filesystem::path dir = file.parent_path();
   auto path = [&](JsonObject& o, const std::string& key) {
     const std::filesystem::path p = dir / o.string(key);
-    if (!std::ifstream(p)) o.fail(key, "an existing file (" + p.string() + " cannot be opened)");
+    if (!std::filesystem::is_regular_file(p) || !std::ifstream(p)) o.fail(key, "an existing file (" + p.string() + " cannot be opened)");
     return p;
   };
   s.name = root.string("name");

@@ -21,7 +21,7 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
   const std::filesystem::path dir = file.parent_path();
   auto path = [&](JsonObject& o, const std::string& key) {
     const std::filesystem::path p = dir / o.string(key);
-    if (!std::ifstream(p)) o.fail(key, "an existing file (" + p.string() + " cannot be opened)");
+    if (!std::filesystem::is_regular_file(p) || !std::ifstream(p)) o.fail(key, "an existing file (" + p.string() + " cannot be opened)");
     return p;
   };
   w.name = root.string("name");

@@ -278,7 +278,7 @@ TEST_F(ConfigErrors, WorldRobotIdThatWrapsAround) {
 
 TEST_F(ConfigErrors, AgentTbgOrderThatWrapsAround) {
   const fs::path f = agent([](json& a) { a["controller"]["tbg_order"] = 4294967301LL; });
-  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/tbg_order", "an integer from");
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/tbg_order", "an integer from 5 to 15, got the number 4294967301");
 }
 
 TEST_F(ConfigErrors, WorldNegativeMocapSeed) {

@@ -243,13 +243,28 @@ ThreeProcesses startWithoutTheLauncher(ProcessHarness& h, const std::string& tag
   return p;
 }
 
+// Until the hub has recorded the agent's telemetry for a while: the agent steps, so it has seen
+// sim_world's clock, and so has the hub, whose monitor runs in the loop that records.
+bool waitUntilRunning(const fs::path& out, Seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  const fs::path csv = out / "telemetry_robot1.csv";
+  std::error_code ec;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(csv, ec) && fs::file_size(csv, ec) > 4000) {
+      std::this_thread::sleep_for(500ms);
+      return true;
+    }
+    std::this_thread::sleep_for(50ms);
+  }
+  return false;
+}
+
 TEST(Distributed, AKilledSimWorldIsNamedByTheHubAndTheAgent) {
   ProcessHarness h;
   const ThreeProcesses p3 = startWithoutTheLauncher(h, "simkill", 600.0);
   Process &sim = *p3.sim, &hub = *p3.hub, &agent = *p3.agent;
   const fs::path dir = h.dir() / "simkill";
-  ASSERT_TRUE(sim.waitForOutput("agents and the hub are present", 120s)) << sim.diagnostics();
-  std::this_thread::sleep_for(1s);  // into the run (not a timing assumption: any moment of it will do)
+  ASSERT_TRUE(waitUntilRunning(p3.out, 120s)) << sim.diagnostics() << hub.diagnostics() << agent.diagnostics();
   ASSERT_TRUE(sim.running()) << sim.diagnostics();
   sim.signal(SIGKILL);
   for (Process* p : {&hub, &agent}) {
@@ -266,14 +281,13 @@ TEST(Distributed, AKilledSimWorldIsNamedByTheHubAndTheAgent) {
 }
 
 // sim_world stopped (SIGSTOP) for 3 s, longer than its clock's 2 s lockstep lease but shorter
-// than the lease plus kGoneAfterLapse (2 s): a stalled process, as a loaded machine makes one.
+// than the lease plus kGoneAfterLapse (5 s): a stalled process, as a loaded machine makes one.
 // The hub and the agent wait for it, and the run ends normally.
 TEST(Distributed, AStalledSimWorldIsNotTakenForADeadOne) {
   ProcessHarness h;
   const ThreeProcesses p3 = startWithoutTheLauncher(h, "simstall", 40.0);
   Process &sim = *p3.sim, &hub = *p3.hub, &agent = *p3.agent;
-  ASSERT_TRUE(sim.waitForOutput("agents and the hub are present", 120s)) << sim.diagnostics();
-  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(waitUntilRunning(p3.out, 120s)) << sim.diagnostics() << hub.diagnostics() << agent.diagnostics();
   ASSERT_TRUE(sim.running()) << sim.diagnostics();
   sim.signal(SIGSTOP);
   std::this_thread::sleep_for(3s);

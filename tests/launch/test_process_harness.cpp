@@ -139,6 +139,7 @@ TEST(ProcessTable, ReadsSurviveProcessesExitingDuringThem) {
   std::atomic<bool> stop{false};
   std::atomic<pid_t> latest{0};
   std::atomic<int> forked{0};
+  std::atomic<bool> churn_done{false};
   std::thread churn([&] {
     while (!stop) {
       const pid_t pid = fork();
@@ -149,6 +150,7 @@ TEST(ProcessTable, ReadsSurviveProcessesExitingDuringThem) {
       waitpid(pid, &status, 0);
       ++forked;
     }
+    churn_done = true;
   });
   struct Joiner {  // so that an exception from a read is a test failure, not std::terminate
     std::atomic<bool>& stop;
@@ -160,7 +162,7 @@ TEST(ProcessTable, ReadsSurviveProcessesExitingDuringThem) {
   } joiner{stop, churn};
   EXPECT_NO_THROW({
     // Until 500 children have come and gone (a bound on the reads too, should fork stall).
-    for (long i = 0; forked < 500 && i < 50'000'000; ++i) {
+    for (long i = 0; forked < 500 && !churn_done && i < 50'000'000; ++i) {
       const pid_t pid = latest;
       if (pid == 0) continue;
       (void)launch::processInfo(pid);

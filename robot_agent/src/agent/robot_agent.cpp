@@ -64,7 +64,7 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   const std::filesystem::path dir = file.parent_path();
   auto existing = [&](JsonObject& o, const std::string& key) {
     const std::filesystem::path p = dir / o.string(key);
-    if (!std::ifstream(p)) o.fail(key, "an existing file (" + p.string() + " cannot be opened)");
+    if (!std::filesystem::is_regular_file(p) || !std::ifstream(p)) o.fail(key, "an existing file (" + p.string() + " cannot be opened)");
     return p;
   };
   JsonObject robot = root.object("robot");
@@ -96,7 +96,7 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
       goal.fail("position", "a position the end effector can reach; " + why);
     goal.finish();
     t.goal.t_f = task.seconds("t_f");
-    t.start_s = task.nonNegative("start_s");
+    t.start_s = task.nonNegativeSeconds("start_s");
     JsonObject acc = task.object("acceptance");
     t.position_threshold = acc.positive("final_position_error_m");
     if (t.goal.orientation) t.orientation_threshold = acc.positive("final_orientation_error");

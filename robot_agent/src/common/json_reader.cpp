@@ -296,14 +296,22 @@ double JsonObject::seconds(const std::string& key) {
   return d;
 }
 
+double JsonObject::nonNegativeSeconds(const std::string& key) {
+  const double d = number(key);
+  if (!(d >= 0.0) || d > kMaxSeconds) fail(key, "a time in seconds, >= 0 and at most 1e6", &value_.at(key));
+  return d;
+}
+
 int JsonObject::integer(const std::string& key) {
   return integer(key, std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
 }
 
 int JsonObject::integer(const std::string& key, int min, int max) {
   const auto& v = at(key);
-  const std::string expected = "an integer from " + std::to_string(min) + " to " + std::to_string(max);
-  if (!v.is_number_integer()) fail(key, expected, &v);
+  const bool any_int = min == std::numeric_limits<int>::min() && max == std::numeric_limits<int>::max();
+  const std::string expected =
+      any_int ? "an integer that fits in 32 bits" : "an integer from " + std::to_string(min) + " to " + std::to_string(max);
+  if (!v.is_number_integer()) fail(key, any_int ? "an integer" : expected, &v);
   // Compared before narrowing: get<int>() of 4294967301 would be 5.
   bool in_range = false;
   if (v.is_number_unsigned()) {

@@ -110,9 +110,7 @@ ControllerConfig readControllerConfig(JsonObject& json) {
         if (r.hierarchy[j] == r.hierarchy[i]) json.fail("hierarchy/" + std::to_string(i), "each task once", &h[i]);
     }
   }
-  if (json.has("tbg_order")) r.tbg_order = json.integer("tbg_order");
-  if (r.tbg_order < 5 || r.tbg_order > TimeBaseGenerator::kMaxOrder)
-    json.fail("tbg_order", "an integer from 5 to " + std::to_string(TimeBaseGenerator::kMaxOrder));
+  if (json.has("tbg_order")) r.tbg_order = json.integer("tbg_order", 5, TimeBaseGenerator::kMaxOrder);
   if (json.has("rank_threshold")) r.rank_threshold = json.positive("rank_threshold");
   if (json.has("new_goal_integrals"))
     r.keep_integrals_on_new_goal = json.choice("new_goal_integrals", {"keep", "reset"}) == "keep";

@@ -39,6 +39,6 @@ inline std::string robotPartition(int robot_id) { return "robot" + std::to_strin
 // A peer is taken as gone when its writer has had no liveliness for this long on end, on top of
 // the lease: a process stalled by a loaded machine for a lease period comes back, a dead one
 // does not (the hub and the agents watching sim_world's clock).
-inline constexpr std::chrono::seconds kGoneAfterLapse{2};
+inline constexpr std::chrono::seconds kGoneAfterLapse{5};
 
 }  // namespace rhid::dds

@@ -63,7 +63,8 @@ class JsonObject {
   double number(const std::string& key);
   double positive(const std::string& key);     // > 0
   double nonNegative(const std::string& key);  // >= 0
-  double seconds(const std::string& key);      // a time: > 0 and at most kMaxSeconds
+  double seconds(const std::string& key);             // a time: > 0 and at most kMaxSeconds
+  double nonNegativeSeconds(const std::string& key);  // a time: >= 0 and at most kMaxSeconds
   int integer(const std::string& key);                      // any value an int holds
   int integer(const std::string& key, int min, int max);    // min <= value <= max
   bool boolean(const std::string& key);
