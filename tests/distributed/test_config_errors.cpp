@@ -32,6 +32,14 @@ json readJson(const fs::path& p) {
   return json::parse(in);
 }
 
+// An agent's single-goal task: the end effector to (1, 0, z), position only, t_f = 5 s.
+json positionTask(double z) {
+  return {{"goal", {{"position", {1, 0, z}}, {"orientation", false}}},
+          {"t_f", 5.0},
+          {"start_s", 0.0},
+          {"acceptance", {{"final_position_error_m", 0.005}}}};
+}
+
 class ConfigErrors : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -208,10 +216,7 @@ TEST_F(ConfigErrors, AgentTooManyControlPoints) {
 
 TEST_F(ConfigErrors, AgentTaskAndMissionTogether) {
   const fs::path f = agent([](json& a) {
-    a["task"] = {{"goal", {{"position", {1, 0, 0.3}}, {"orientation", false}}},
-                 {"t_f", 5.0},
-                 {"start_s", 0.0},
-                 {"acceptance", {{"final_position_error_m", 0.005}}}};
+    a["task"] = positionTask(0.3);
   });
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/task", "exactly one of");
 }
@@ -227,10 +232,7 @@ TEST_F(ConfigErrors, ScenarioGoalAboveTheReach) {
 TEST_F(ConfigErrors, AgentTaskGoalAboveTheReach) {
   const fs::path f = agent([](json& a) {
     a.erase("mission");
-    a["task"] = {{"goal", {{"position", {1, 0, 0.95}}, {"orientation", false}}},
-                 {"t_f", 5.0},
-                 {"start_s", 0.0},
-                 {"acceptance", {{"final_position_error_m", 0.005}}}};
+    a["task"] = positionTask(0.95);
   });
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/task/goal/position", "unreachable height z = 0.950 m");
 }
