@@ -133,11 +133,18 @@ TEST(RhidController, NonFiniteStateGivesFiniteTorqueAndReportsIt) {
   const ControlOutput& o1 = ctl.step(0.001, bad, VecN::Zero(), nullptr);
   EXPECT_FALSE(o1.ok);
   EXPECT_TRUE(o1.tau_a.allFinite());
+  // Neither this state nor the next is usable: both hold with the last good state's
+  // g - A kd qd (qd = 0 there). (o1, o2 refer to the controller's one output.)
+  Data d(model);
+  computeAllTerms(model, d, q, VecN::Zero());
+  const VecN hold = d.g;
+  EXPECT_LT((o1.tau - hold).cwiseAbs().maxCoeff(), 1e-12);
   VecN qd_bad = VecN::Zero();
   qd_bad[0] = INFINITY;
   const ControlOutput& o2 = ctl.step(0.002, q, qd_bad, nullptr);
   EXPECT_FALSE(o2.ok);
   EXPECT_TRUE(o2.tau_a.allFinite());
+  EXPECT_LT((o2.tau - hold).cwiseAbs().maxCoeff(), 1e-12);
   Pose p;
   p.p = Vec3(std::nan(""), 0, 0);
   const ControlOutput& o3 = ctl.step(0.003, q, VecN::Zero(), &p);

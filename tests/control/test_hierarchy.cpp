@@ -1,10 +1,11 @@
 // The hierarchy (11)-(13)/(35)-(36): the projector properties (14)-(19) on random states of
 // the ideal model, decoupled task dynamics (46), no leak from an infeasible lower task to the
-// higher ones, the rank threshold, and finite output on bad input.
+// higher ones, the rank threshold, finite output on bad input, and the truncated LDLT itself.
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <random>
 
 #include "random_state.hpp"
 #include "rhid/control/hierarchy.hpp"
@@ -24,6 +25,7 @@ class HierarchyTest : public ::testing::Test {
     qd = s.qd;
     computeAllTerms(model, data, q, qd);
     Ainv = data.A.llt().solve(MatN::Identity());
+    Ainv = (0.5 * (Ainv + Ainv.transpose())).eval();  // the hierarchy takes A^-1 as symmetric
   }
   // A level with m random rows.
   LevelRows randomLevel(int m) {
@@ -202,6 +204,56 @@ TEST_F(HierarchyTest, ZeroAndDuplicateRowsStayFinite) {
   EXPECT_TRUE(tau.allFinite());
   EXPECT_EQ(h.report(1).lost_rank, 2);
   EXPECT_LT((achieved(L[0], tau) - L[0].u).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// P M P^T = L D L^T on the kept pivots, the rank, and X = the generalized inverse on them, for
+// random positive semi-definite M of every size and rank, written with only the lower triangle
+// (the upper one holds garbage the factor must not read).
+TEST(TruncatedLdlt, FactorsEverySizeAndRankFromTheLowerTriangle) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 400; ++trial) {
+    const int m = 1 + trial % kMaxLevelRows;
+    const int r = trial / kMaxLevelRows % (m + 1);
+    LevelMatrix Z = LevelMatrix::Zero(m, std::max(r, 1));
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < r; ++j) Z(i, j) = n(rng);
+    const LevelMatrix M = Z * Z.transpose();
+    TruncatedLdlt f;
+    TruncatedLdlt::Storage& W = f.input(m);
+    W.setConstant(std::nan(""));
+    W.topLeftCorner(m, m).triangularView<Eigen::Lower>() = M.triangularView<Eigen::Lower>();
+    f.factor(1e-9 * std::max(1.0, M.diagonal().maxCoeff()));
+    ASSERT_EQ(f.rank(), r) << "m " << m;
+    LevelMatrix PMP(r, r), L = LevelMatrix::Identity(r, r), D = LevelMatrix::Zero(r, r);
+    for (int i = 0; i < r; ++i) {
+      D(i, i) = f.d(i);
+      for (int j = 0; j < r; ++j) PMP(i, j) = M(f.perm(i), f.perm(j));
+      for (int j = 0; j < i; ++j) L(i, j) = f.l(i, j);
+    }
+    const double scale = std::max(1.0, M.cwiseAbs().maxCoeff());
+    if (r > 0) {
+      EXPECT_LT((L * D * L.transpose() - PMP).cwiseAbs().maxCoeff(), 1e-12 * scale) << "m " << m << " r " << r;
+    }
+    // X = generalized inverse: M X M = M (the dropped directions carry no mass here).
+    LevelMatrix X = LevelMatrix::Identity(m, m);
+    f.solveInPlace(X);
+    EXPECT_TRUE(X.allFinite());
+    const double bound = 1e-10 * scale * (1.0 + scale * X.cwiseAbs().maxCoeff());
+    EXPECT_LT((M * X * M - M).cwiseAbs().maxCoeff(), bound) << "m " << m << " r " << r;
+  }
+}
+
+// Equal pivots: the first row is kept, whatever rounding does to the others.
+TEST(TruncatedLdlt, OfEqualPivotsKeepsTheFirstRow) {
+  for (int m = 2; m <= kMaxLevelRows; ++m) {
+    LevelMatrix M = LevelMatrix::Constant(m, m, 1.0);  // rank 1, every pivot 1
+    M(m - 1, m - 1) = 1.0 + 1e-13;                       // a tie within kPivotTie, not the first
+    TruncatedLdlt f;
+    f.compute(M, 1e-9);
+    EXPECT_EQ(f.rank(), 1);
+    EXPECT_EQ(f.perm(0), 0) << "m " << m;
+  }
 }
 
 }  // namespace

@@ -8,7 +8,7 @@ namespace rhid {
 
 void TruncatedLdlt::compute(const LevelMatrix& M, double threshold) {
   const int m = static_cast<int>(M.rows());
-  input(m).topLeftCorner(m, m) = M;
+  input(m).topLeftCorner(m, m).triangularView<Eigen::Lower>() = M.triangularView<Eigen::Lower>();
   factor(threshold);
 }
 
@@ -23,17 +23,21 @@ void TruncatedLdlt::factor(double threshold) {
     while (W_(p, p) < largest - kPivotTie * std::abs(largest)) ++p;
     if (!(W_(p, p) > threshold)) break;
     if (p != k) {
-      for (int j = 0; j < m_; ++j) std::swap(W_(k, j), W_(p, j));
-      for (int i = 0; i < m_; ++i) std::swap(W_(i, k), W_(i, p));
+      // Symmetric swap of rows and columns k < p, on the lower triangle: the rows of L already
+      // formed (columns < k), the two pivots, and the trailing entries of columns k and p.
+      for (int j = 0; j < k; ++j) std::swap(W_(k, j), W_(p, j));
+      std::swap(W_(k, k), W_(p, p));
+      for (int i = k + 1; i < p; ++i) std::swap(W_(i, k), W_(p, i));
+      for (int i = p + 1; i < m_; ++i) std::swap(W_(i, k), W_(i, p));
       std::swap(perm_[k], perm_[p]);
     }
-    const double d = W_(k, k);
-    for (int i = k + 1; i < m_; ++i) W_(i, k) /= d;
-    for (int j = k + 1; j < m_; ++j)
-      for (int i = j; i < m_; ++i) {
-        W_(i, j) -= W_(i, k) * d * W_(j, k);
-        W_(j, i) = W_(i, j);
-      }
+    // W_ij -= W_ik W_jk / d on the trailing lower triangle, then column k of L = W_ik / d.
+    const double inv_d = 1.0 / W_(k, k);
+    for (int j = k + 1; j < m_; ++j) {
+      const double l_j = W_(j, k) * inv_d;
+      for (int i = j; i < m_; ++i) W_(i, j) -= W_(i, k) * l_j;
+    }
+    for (int i = k + 1; i < m_; ++i) W_(i, k) *= inv_d;
     rank_ = k + 1;
   }
 }
@@ -85,7 +89,12 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
   std::array<int, kMaxLevelRows> row{}, unit{};
   std::array<double, kMaxLevelRows> sign{}, mu{}, qtau{}, u{};
   VecN tau_sum = VecN::Zero();
+  // For rows with a single entry +-1 (row u of A^-1 is Q): Q b and Q sum tau_k are entries of
+  // A^-1 b and A^-1 sum tau_k, one product per solve and per level instead of a dot per row.
+  const VecN Ainv_b = Ainv.lazyProduct(b);
+  VecN Ainv_tau = VecN::Zero();
   S_[0] = Ainv;  // S_0 = A^-1 N_0
+  bool S_is_Ainv = true;  // S_i = A^-1 until a level keeps a pivot; while it is, Qbar_i = Q_i
   for (int i = 0; i < count; ++i) {
     const LevelRows& L = levels[i];
     LevelReport& rep = reports_[i];
@@ -105,22 +114,36 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       continue;
     }
     double scale = 0.0;
+    bool ainv_tau_formed = i == 0;  // tau_sum = 0 before the first level
     for (int a = 0; a < m; ++a) {
       const int k = row[a];
       if (!L.J.row(k).allFinite() || !std::isfinite(L.Jdot_qd[k]) || !std::isfinite(L.u[k]) || !std::isfinite(L.f[k]))
         return false;
       Jt.col(a) = L.J.row(k).transpose();
       unit[a] = unitColumn(L.J.row(k), sign[a]);
+      // A^-1 and S are exactly symmetric (see the S update below), so J A^-1 = (A^-1 J^T)^T and
+      // J S = (S J^T)^T: column operations, which vectorize without horizontal sums.
       if (unit[a] >= 0) {
-        Qt.col(a) = sign[a] * Ainv.row(unit[a]).transpose();
-        Bt.col(a) = sign[a] * S.row(unit[a]).transpose();
+        const int c = unit[a];
+        Qt.col(a) = sign[a] * Ainv.col(c);
+        Bt.col(a) = sign[a] * S.col(c);
+        if (!ainv_tau_formed) {
+          Ainv_tau.noalias() = Ainv.lazyProduct(tau_sum);
+          ainv_tau_formed = true;
+        }
+        scale = std::max(scale, Ainv(c, c));
+        mu[a] = -sign[a] * Ainv_b[c] + L.Jdot_qd[k];
+        qtau[a] = sign[a] * Ainv_tau[c];
       } else {
-        Qt.col(a).noalias() = Ainv.transpose().lazyProduct(Jt.col(a));  // Q_i = J_i A^-1
-        Bt.col(a).noalias() = S.transpose().lazyProduct(Jt.col(a));    // Qbar_i = J_i A^-1 N_{i-1} = J_i S_{i-1}
+        Qt.col(a).noalias() = Ainv.lazyProduct(Jt.col(a));  // Q_i = J_i A^-1
+        if (S_is_Ainv)
+          Bt.col(a) = Qt.col(a);
+        else
+          Bt.col(a).noalias() = S.lazyProduct(Jt.col(a));  // Qbar_i = J_i A^-1 N_{i-1} = J_i S_{i-1}
+        scale = std::max(scale, Qt.col(a).dot(Jt.col(a)));
+        mu[a] = -Qt.col(a).dot(b) + L.Jdot_qd[k];  // (8)
+        qtau[a] = Qt.col(a).dot(tau_sum);          // Q_i sum_{k<i} tau_k
       }
-      scale = std::max(scale, Qt.col(a).dot(Jt.col(a)));
-      mu[a] = -Qt.col(a).dot(b) + L.Jdot_qd[k];  // (8)
-      qtau[a] = Qt.col(a).dot(tau_sum);          // Q_i sum_{k<i} tau_k
       u[a] = L.u[k];
       if (pass == Pass::kFinal && L.blend && L.f[k] < 1.0) {
         const double free = L.J.row(k).dot(qdd_free_minus_) + L.Jdot_qd[k];
@@ -128,14 +151,11 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       }
     }
     const double threshold = rank_threshold_ * scale;
-    // Qbar_i A Qbar_i^T, symmetric: the lower triangle, mirrored.
+    // Qbar_i A Qbar_i^T, symmetric: its lower triangle, which is all the factor reads.
     TruncatedLdlt::Storage& M = ldlt.input(m);
     for (int c = 0; c < m; ++c) {
       const VecN ABt_c = A.lazyProduct(Bt.col(c));
-      for (int a = c; a < m; ++a) {
-        M(a, c) = Bt.col(a).dot(ABt_c);
-        M(c, a) = M(a, c);
-      }
+      for (int a = c; a < m; ++a) M(a, c) = Bt.col(a).dot(ABt_c);
     }
 
     if (pass == Pass::kBlend && L.blend) {
@@ -152,7 +172,7 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
             if (a != j) idx[n++] = a;
           for (int a = 0; a < m - 1; ++a) {
             rs[a] = L.u[row[idx[a]]] - qtau[idx[a]] - mu[idx[a]];
-            for (int c = 0; c < m - 1; ++c) Ms(a, c) = M(idx[a], idx[c]);
+            for (int c = 0; c <= a; ++c) Ms(a, c) = M(idx[a], idx[c]);  // idx ascends: lower to lower
           }
           TruncatedLdlt sub_ldlt;
           sub_ldlt.compute(Ms, threshold);
@@ -186,8 +206,14 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
     if (!last) {
       // (13) N_i = N_{i-1} - Qbar^#A Qbar, times A^-1: S_i = S_{i-1} - Qbar^T X Qbar.
       MatN& S_next = S_[i + 1];
+      S_is_Ainv = S_is_Ainv && rank == 0;
       S_next = S;
-      for (int k = 0; k < rank; ++k) S_next.noalias() -= (Z.col(k) / ldlt.d(k)) * Z.col(k).transpose();
+      // As y y^T with y = Z_k / sqrt(D_k): entry (i, j) and (j, i) are the same products, so S
+      // stays exactly symmetric (S_0 = A^-1 is).
+      for (int k = 0; k < rank; ++k) {
+        const VecN y = Z.col(k) / std::sqrt(ldlt.d(k));
+        S_next.noalias() -= y * y.transpose();
+      }
     }
     if (pass != Pass::kFree) qbar_[i] = Bt.leftCols(m).transpose();
     tau_sum += tau_[i];

@@ -32,7 +32,9 @@ namespace {
 // A^-1 = L^-T L^-1, symmetric by construction. Not positive definite: NaN (the hierarchy then
 // refuses the step).
 void inverseSpd(const MatN& A, MatN& Ainv) {
+  // One division per pivot: the other entries multiply by the pivot's reciprocal.
   MatN L = MatN::Zero();
+  VecN inv_diag;  // 1 / L(j, j)
   for (int j = 0; j < kNv; ++j) {
     double d = A(j, j);
     for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
@@ -41,19 +43,20 @@ void inverseSpd(const MatN& A, MatN& Ainv) {
       return;
     }
     L(j, j) = std::sqrt(d);
+    inv_diag[j] = 1.0 / L(j, j);
     for (int i = j + 1; i < kNv; ++i) {
       double s = A(i, j);
       for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
-      L(i, j) = s / L(j, j);
+      L(i, j) = s * inv_diag[j];
     }
   }
   MatN G = MatN::Zero();  // G = L^-1, lower triangular
   for (int j = 0; j < kNv; ++j) {
-    G(j, j) = 1.0 / L(j, j);
+    G(j, j) = inv_diag[j];
     for (int i = j + 1; i < kNv; ++i) {
       double s = 0.0;
       for (int k = j; k < i; ++k) s -= L(i, k) * G(k, j);
-      G(i, j) = s / L(i, i);
+      G(i, j) = s * inv_diag[i];
     }
   }
   for (int j = 0; j < kNv; ++j)
@@ -117,10 +120,14 @@ void RhidController::clearGoal() {
 void RhidController::safeTorque(const VecN& q, const VecN& qd) {
   // Gravity compensation and joint damping from the model, or the last such torque when the
   // state itself is not usable.
-  if (q.allFinite() && qd.allFinite()) {
-    computeAllTerms(model_, data_, q, qd);
-    last_safe_tau_ = data_.g - data_.A * (config_.posture.kd * qd);
+  const bool usable = q.allFinite() && qd.allFinite();
+  if (usable || have_last_good_) {
+    const VecN& qs = usable ? q : last_good_q_;
+    const VecN& qds = usable ? qd : last_good_qd_;
+    computeAllTerms(model_, data_, qs, qds);
+    last_safe_tau_ = data_.g - data_.A * (config_.posture.kd * qds);
     if (!last_safe_tau_.allFinite()) last_safe_tau_.setZero();
+    have_last_good_ = false;  // formed: keep it until the next good step
   }
   out_.tau = last_safe_tau_;
   out_.ok = false;
@@ -172,7 +179,9 @@ const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& q
     if (!hierarchy_.solve(data_.A, Ainv, data_.b, levels_.data(), count, out_.tau)) {
       safeTorque(q, qd);
     } else {
-      last_safe_tau_ = data_.g - data_.A * (config_.posture.kd * qd);
+      last_good_q_ = q;
+      last_good_qd_ = qd;
+      have_last_good_ = true;
     }
     out_.num_levels = count;
     for (int i = 0; i < count; ++i) {

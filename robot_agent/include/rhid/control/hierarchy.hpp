@@ -70,9 +70,9 @@ class TruncatedLdlt {
   using Storage = Eigen::Matrix<double, kMaxLevelRows, kMaxLevelRows>;
   static constexpr double kPivotTie = 1e-10;
 
-  void compute(const LevelMatrix& M, double threshold);
-  // The same on a matrix written in place: fill input(m)'s top-left m x m block with the full
-  // symmetric matrix, then factor(threshold).
+  void compute(const LevelMatrix& M, double threshold);  // reads M's lower triangle
+  // The same on a matrix written in place: fill the lower triangle of input(m)'s top-left
+  // m x m block (the upper triangle is neither read nor kept), then factor(threshold).
   Storage& input(int m) {
     m_ = m;
     return W_;
@@ -86,7 +86,7 @@ class TruncatedLdlt {
   void solveInPlace(Eigen::MatrixBase<Derived>& B) const;
 
   // The factor P M P^T = L D L^T on the first rank() pivots: row k of P M P^T is row perm(k)
-  // of M; L is unit lower triangular.
+  // of M; L is unit lower triangular. Only the lower triangle of M is read.
   int perm(int k) const { return perm_[k]; }
   double d(int k) const { return W_(k, k); }
   double l(int i, int k) const { return W_(i, k); }  // i > k
@@ -110,7 +110,9 @@ class Hierarchy {
   explicit Hierarchy(double rank_threshold = 1e-8, IntermediateValue mode = IntermediateValue::kPaper)
       : rank_threshold_(rank_threshold), mode_(mode) {}
 
-  // Solves levels[0] (highest) .. levels[count-1]. A, A^-1 and b from the controller's model.
+  // Solves levels[0] (highest) .. levels[count-1]. A, A^-1 and b from the controller's model;
+  // A^-1 is taken as exactly symmetric (its rows are read as its columns), as the controller's
+  // inverse is. An inverse with rounding asymmetry gives results that differ by that rounding.
   // Returns false (tau = 0) when any input or the result is not finite.
   bool solve(const MatN& A, const MatN& Ainv, const VecN& b, const LevelRows* levels, int count, VecN& tau);
 

@@ -82,6 +82,10 @@ class RhidController final : public Controller {
   FrameCache frames_;  // per-step frame terms shared by the tasks
   ControlOutput out_;
   VecN last_safe_tau_ = VecN::Zero();
+  // The last state a step was solved in; the safe torque for a state that is not usable is
+  // formed from it only when needed (safeTorque), not on every good step.
+  VecN last_good_q_ = VecN::Zero(), last_good_qd_ = VecN::Zero();
+  bool have_last_good_ = false;
 };
 
 }  // namespace rhid
