@@ -329,6 +329,10 @@ TEST_F(ConfigErrors, OptionsThatAreNotFiniteOrDoNotApply) {
     EXPECT_NE(o.out.find("--duration"), std::string::npos) << value << ": " << o.out;
     EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
   }
+  // An underflow is named as one (it used to read as "not a finite number").
+  const Outcome tiny = run(SIM_WORLD_EXE, common(w) + " --clock lockstep --duration 1e-400");
+  EXPECT_EQ(tiny.status, 2) << tiny.out;
+  EXPECT_NE(tiny.out.find("got 1e-400, which is too close to 0 for a double"), std::string::npos) << tiny.out;
   const Outcome seed = run(SIM_WORLD_EXE, common(w) + " --clock lockstep --seed -5");
   EXPECT_EQ(seed.status, 2) << seed.out;
   EXPECT_NE(seed.out.find("--seed"), std::string::npos) << seed.out;

@@ -31,7 +31,11 @@ CLI::Validator finiteRange(double min, double max, bool min_exclusive) {
         char* end = nullptr;
         errno = 0;
         const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || end == text.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+        if (text.empty() || end == text.c_str() || *end != '\0')
+          return "expected " + expected + ", got \"" + text + "\"";
+        if (errno == ERANGE && std::isfinite(v))  // underflow: strtod gives 0 or a subnormal
+          return "expected " + expected + ", got " + text + ", which is too close to 0 for a double";
+        if (errno == ERANGE || !std::isfinite(v))
           return "expected " + expected + ", got \"" + text + "\"";
         if (v > max || (min_exclusive ? !(v > min) : !(v >= min)))
           return "expected " + expected + ", got " + text;
