@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <string>
 
@@ -122,6 +123,87 @@ TEST(DistributedExp5, TwoLockstepRunsAreIdenticalThroughThePeerGuards) {
 }
 
 // The pid of the robot_agent started with --robot `id` among the launcher's children.
+// The shipped Exp. 5 run (Cyclone DDS, `duration` s) with its hub, mission and agent files
+// copied into dir with absolute paths, after edit(hub, mission, agent) for each agent. Returns
+// the run file.
+fs::path editedExp5(const fs::path& dir, int domain, double duration,
+                    const std::function<void(json& hub, json& mission, json& agent)>& edit) {
+  const fs::path missions = fs::path(RHID_SOURCE_DIR) / "configs/missions";
+  json run = readJson(kExp5 / "launch_cyclone.json"), hub = readJson(kExp5 / "hub.json"),
+       mission = readJson(missions / "pick_and_place.json");
+  run["duration"] = duration;
+  run["domain"] = domain;
+  run["sim_world"]["config"] = (kExp5 / "world.json").string();
+  hub["world"] = (kExp5 / "world.json").string();
+  for (auto& [id, robot] : mission["robots"].items())
+    robot["urdf"] = (missions / robot["urdf"].get<std::string>()).lexically_normal().string();
+  std::vector<json> agents;
+  for (json& a : run["agents"]) {
+    json agent = readJson(kExp5 / a["config"].get<std::string>());
+    for (const char* key : {"urdf", "parameters"})
+      agent["robot"][key] = (kExp5 / agent["robot"][key].get<std::string>()).lexically_normal().string();
+    agent["mission"] = (dir / "mission.json").string();
+    edit(hub, mission, agent);
+    const fs::path file = dir / a["config"].get<std::string>();
+    std::ofstream(file) << agent.dump(2);
+    a["config"] = file.string();
+  }
+  std::ofstream(dir / "hub.json") << hub.dump(2);
+  run["hub"]["config"] = (dir / "hub.json").string();
+  std::ofstream(dir / "mission.json") << mission.dump(2);
+  std::ofstream(dir / "run.json") << run.dump(2);
+  return dir / "run.json";
+}
+
+// A fixed frame of the mission that the hub puts elsewhere: the mission's checks used the
+// mission's pose, the run the hub's. Each agent stops at its first step with the frame, naming
+// the mission file, the frame and both poses; the launcher fails the run.
+TEST(DistributedExp5, AFixedFrameTheHubPutsElsewhereIsAnError) {
+  ProcessHarness h;
+  const fs::path run = editedExp5(h.dir(), h.domain(), 5.0, [](json&, json& mission, json&) {
+    mission["frames"]["meeting_point"]["pose"]["xyz"] = {0.0, 0.0, 0.40};  // the hub has 0.38
+  });
+  auto& l = h.start({"rhid_launch_fixed", {RHID_LAUNCH_EXE, run.string(), "--out", (h.dir() / "out").string(), "--grace", "3"}});
+  const auto e = l.waitExit(120s);
+  ASSERT_TRUE(e.has_value()) << l.diagnostics();
+  EXPECT_TRUE(e->exited && e->code != 0) << l.diagnostics();
+  for (int id : {1, 2}) {
+    const std::string log = readFile(h.dir() / "out" / ("robot_agent_" + std::to_string(id) + ".log"));
+    EXPECT_NE(log.find((h.dir() / "mission.json").string() + ": /frames/meeting_point/pose: the fixed frame "
+                       "\"meeting_point\" is at xyz (0, 0, 0.4) rpy (0, 0, 0) in the mission, but the hub publishes it "
+                       "at xyz (0, 0, 0.38) rpy (0, 0, 0)"),
+              std::string::npos)
+        << log;
+    const json r = readJson(h.dir() / "out" / ("robot_agent_" + std::to_string(id) + ".result.json"));
+    ASSERT_TRUE(r.is_object()) << l.diagnostics();
+    EXPECT_EQ(r["error"], "mission and hub disagree on fixed frame meeting_point") << r.dump(2);
+  }
+  EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+}
+
+// A mission frame the hub does not publish: the agents' wait for it times out naming it (it
+// used to say only "the hub's data for mocap frame N").
+TEST(DistributedExp5, AMissionFrameTheHubDoesNotPublishIsNamed) {
+  ProcessHarness h;
+  const fs::path run = editedExp5(h.dir(), h.domain(), 8.0, [](json& hub, json&, json& agent) {
+    json kept = json::array();
+    for (const json& f : hub["frames"])
+      if (f["name"] != "meeting_point") kept.push_back(f);
+    hub["frames"] = kept;
+    agent["peer_timeout_s"] = 3.0;
+  });
+  auto& l = h.start({"rhid_launch_frame", {RHID_LAUNCH_EXE, run.string(), "--out", (h.dir() / "out").string(), "--grace", "3"}});
+  const auto e = l.waitExit(120s);
+  ASSERT_TRUE(e.has_value()) << l.diagnostics();
+  EXPECT_TRUE(e->exited && e->code != 0) << l.diagnostics();
+  const std::string log = readFile(h.dir() / "out" / "robot_agent_1.log");
+  EXPECT_NE(log.find("inputs missing after 3 s (the hub's data for mocap frame"), std::string::npos) << log;
+  EXPECT_NE(log.find("the mission's target frames \"meeting_point\" (never received); does the hub's config publish them?"),
+            std::string::npos)
+      << log;
+  EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+}
+
 pid_t agentPid(pid_t launcher, int id) {
   for (const auto& p : launch::descendantsOf(launcher, launch::listProcesses())) {
     if (p.comm != "robot_agent") continue;

@@ -37,6 +37,10 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// How far (m, and rad of rotation) the hub's pose of a fixed mission frame may be from the
+// mission's: the wire carries doubles, so anything beyond rounding is a different pose.
+constexpr double kFixedFrameTolerance = 1e-6;
+
 struct AgentConfig {
   std::string file;
   std::filesystem::path urdf, parameters;
@@ -252,6 +256,10 @@ int main(int argc, char** argv) {
     bool have_set = false;
     // Mission frames: the latest TargetFrame stamp per mission frame (-1: none).
     std::vector<std::int64_t> frame_stamp(mission ? mission->frames.size() : 0, -1);
+    // A fixed mission frame must be where the hub puts it: the mission's checks used the
+    // mission's pose, the states use the hub's. The first one that is not (index, pose).
+    int fixed_mismatch = -1;
+    Pose fixed_mismatch_pose = Pose::identity();
     std::uint64_t last_step = 0;
     std::int64_t last_stamp = -1;
     bool first = true, finished = false;
@@ -297,8 +305,19 @@ int main(int argc, char** argv) {
           const int i = mission->frameIndex(tf.name.view());
           if (i < 0 || tf.stamp_ns < frame_stamp[i]) return;
           frame_stamp[i] = tf.stamp_ns;
-          if (tf.valid) mission_task->frames().set(i, fromMsg(tf.pose));
-          else mission_task->frames().invalidate(i);
+          if (tf.valid) {
+            const Pose p = fromMsg(tf.pose);
+            mission_task->frames().set(i, p);
+            const mission::FrameSpec& spec = mission->frames[i];
+            if (spec.kind == mission::FrameKind::kFixed && fixed_mismatch < 0 &&
+                !((p.p - spec.pose.p).norm() <= kFixedFrameTolerance &&
+                  Quat(p.R).angularDistance(Quat(spec.pose.R)) <= kFixedFrameTolerance)) {
+              fixed_mismatch = i;
+              fixed_mismatch_pose = p;
+            }
+          } else {
+            mission_task->frames().invalidate(i);
+          }
         });
         peer_statuses.takeEach([&](const msg::AgentStatus& s) {
           for (std::size_t r = 0; r < mission->robots.size(); ++r) {
@@ -481,9 +500,24 @@ int main(int argc, char** argv) {
         if (!peers_ok) ++waits_for_peers;
         while (!(hub_ok && peers_ok) && !process::stopRequested()) {
           if (Clock::now() - wait_start > std::chrono::duration<double>(cfg.peer_timeout_s)) {
-            log->error("step {}: inputs missing after {:.0f} s ({})", js->step, cfg.peer_timeout_s,
-                       !hub_ok ? "the hub's data for mocap frame " + std::to_string(js->mocap_frame)
-                               : std::string("a peer's status of the previous step"));
+            // Name what is missing: the pose, the obstacle set, or which mission frames.
+            std::string what = "a peer's status of the previous step";
+            if (!hub_ok) {
+              what = "the hub's data for mocap frame " + std::to_string(js->mocap_frame) + ": ";
+              if (!have_pose || pose.frame_number < js->mocap_frame) {
+                what += "robot " + std::to_string(robot_id) + "'s pose";
+              } else if (!have_set || set.frame_number < js->mocap_frame) {
+                what += "the obstacle set";
+              } else {
+                std::string names;
+                for (std::size_t i = 0; i < frame_stamp.size(); ++i)
+                  if (frame_stamp[i] < pose.stamp_ns)
+                    names += (names.empty() ? "\"" : ", \"") + mission->frames[i].name + "\"" +
+                             (frame_stamp[i] < 0 ? " (never received)" : "");
+                what += "the mission's target frames " + names + "; does the hub's config publish them?";
+              }
+            }
+            log->error("step {}: inputs missing after {:.0f} s ({})", js->step, cfg.peer_timeout_s, what);
             process::writeResult(opt, name, {{"passed", false}, {"error", "hub or peer missing"}});
             return 3;
           }
@@ -510,6 +544,21 @@ int main(int argc, char** argv) {
           }
         }
         input_wait_s += std::chrono::duration<double>(Clock::now() - wait_start).count();
+      }
+      if (fixed_mismatch >= 0) {
+        const mission::FrameSpec& spec = mission->frames[fixed_mismatch];
+        const auto where = [](const Pose& p) {
+          const Vec3 ypr = p.R.eulerAngles(2, 1, 0) + Vec3::Zero();  // R = Rz(yaw) Ry(pitch) Rx(roll); + 0: no "-0"
+          return fmt::format("xyz ({:.6g}, {:.6g}, {:.6g}) rpy ({:.6g}, {:.6g}, {:.6g})", p.p.x(), p.p.y(), p.p.z(),
+                             ypr[2], ypr[1], ypr[0]);
+        };
+        log->error("{}: /frames/{}/pose: the fixed frame \"{}\" is at {} in the mission, but the hub publishes it at {} "
+                   "(more than {:g} m or rad apart): the mission was checked for a frame that is not where the run "
+                   "puts it; make the mission's and the hub config's poses agree",
+                   cfg.mission.string(), spec.name, spec.name, where(spec.pose), where(fixed_mismatch_pose),
+                   kFixedFrameTolerance);
+        process::writeResult(opt, name, {{"passed", false}, {"error", "mission and hub disagree on fixed frame " + spec.name}});
+        return 2;
       }
       const auto c0 = Clock::now();
       const std::int64_t t_ns = js->stamp_ns;
