@@ -122,7 +122,6 @@ TEST(DistributedExp5, TwoLockstepRunsAreIdenticalThroughThePeerGuards) {
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
 }
 
-// The pid of the robot_agent started with --robot `id` among the launcher's children.
 // The shipped Exp. 5 run (Cyclone DDS, `duration` s) with its hub, mission and agent files
 // copied into dir with absolute paths, after edit(hub, mission, agent) for each agent. Returns
 // the run file.
@@ -156,28 +155,35 @@ fs::path editedExp5(const fs::path& dir, int domain, double duration,
 }
 
 // A fixed frame of the mission that the hub puts elsewhere: the mission's checks used the
-// mission's pose, the run the hub's. Each agent stops at its first step with the frame, naming
+// mission's pose, the run the hub's. An agent stops at its first step with the frame, naming
 // the mission file, the frame and both poses; the launcher fails the run.
 TEST(DistributedExp5, AFixedFrameTheHubPutsElsewhereIsAnError) {
   ProcessHarness h;
   const fs::path run = editedExp5(h.dir(), h.domain(), 5.0, [](json&, json& mission, json&) {
     mission["frames"]["meeting_point"]["pose"]["xyz"] = {0.0, 0.0, 0.40};  // the hub has 0.38
+    mission["frames"]["meeting_point"]["pose"]["rpy"] = {0.1, -0.2, -0.5};  // the hub has none
   });
   auto& l = h.start({"rhid_launch_fixed", {RHID_LAUNCH_EXE, run.string(), "--out", (h.dir() / "out").string(), "--grace", "3"}});
   const auto e = l.waitExit(120s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
   EXPECT_TRUE(e->exited && e->code != 0) << l.diagnostics();
+  // The first agent to fail stops the run (the launcher's default teardown), so the other may
+  // be stopped before its own first step with the frame: one of them, at least, says it.
+  int said = 0;
+  std::string logs;
   for (int id : {1, 2}) {
     const std::string log = readFile(h.dir() / "out" / ("robot_agent_" + std::to_string(id) + ".log"));
-    EXPECT_NE(log.find((h.dir() / "mission.json").string() + ": /frames/meeting_point/pose: the fixed frame "
-                       "\"meeting_point\" is at xyz (0, 0, 0.4) rpy (0, 0, 0) in the mission, but the hub publishes it "
-                       "at xyz (0, 0, 0.38) rpy (0, 0, 0)"),
-              std::string::npos)
-        << log;
+    logs += log;
+    if (log.find((h.dir() / "mission.json").string() + ": /frames/meeting_point/pose: the fixed frame "
+                 "\"meeting_point\" is at xyz (0, 0, 0.4) rpy (0.1, -0.2, -0.5) in the mission, but the hub publishes "
+                 "it at xyz (0, 0, 0.38) rpy (0, 0, 0)") == std::string::npos)
+      continue;
+    ++said;
     const json r = readJson(h.dir() / "out" / ("robot_agent_" + std::to_string(id) + ".result.json"));
     ASSERT_TRUE(r.is_object()) << l.diagnostics();
     EXPECT_EQ(r["error"], "mission and hub disagree on fixed frame meeting_point") << r.dump(2);
   }
+  EXPECT_GE(said, 1) << logs;
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
 }
 
@@ -196,14 +202,21 @@ TEST(DistributedExp5, AMissionFrameTheHubDoesNotPublishIsNamed) {
   const auto e = l.waitExit(120s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
   EXPECT_TRUE(e->exited && e->code != 0) << l.diagnostics();
-  const std::string log = readFile(h.dir() / "out" / "robot_agent_1.log");
-  EXPECT_NE(log.find("inputs missing after 3 s (the hub's data for mocap frame"), std::string::npos) << log;
-  EXPECT_NE(log.find("the mission's target frames \"meeting_point\" (never received); does the hub's config publish them?"),
-            std::string::npos)
-      << log;
+  // Both time out at the same step; the first stops the run, so one of them, at least, says it.
+  int said = 0;
+  std::string logs;
+  for (int id : {1, 2}) {
+    const std::string log = readFile(h.dir() / "out" / ("robot_agent_" + std::to_string(id) + ".log"));
+    logs += log;
+    said += log.find("inputs missing after 3 s (the hub's data for mocap frame") != std::string::npos &&
+            log.find("the mission's target frames \"meeting_point\" (never received); does the hub's config publish "
+                     "them?") != std::string::npos;
+  }
+  EXPECT_GE(said, 1) << logs;
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
 }
 
+// The pid of the robot_agent started with --robot `id` among the launcher's children.
 pid_t agentPid(pid_t launcher, int id) {
   for (const auto& p : launch::descendantsOf(launcher, launch::listProcesses())) {
     if (p.comm != "robot_agent") continue;

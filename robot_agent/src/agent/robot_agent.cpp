@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <memory>
@@ -510,11 +511,15 @@ int main(int argc, char** argv) {
                 what += "the obstacle set";
               } else {
                 std::string names;
+                bool never = false;
                 for (std::size_t i = 0; i < frame_stamp.size(); ++i)
-                  if (frame_stamp[i] < pose.stamp_ns)
+                  if (frame_stamp[i] < pose.stamp_ns) {
+                    never = never || frame_stamp[i] < 0;
                     names += (names.empty() ? "\"" : ", \"") + mission->frames[i].name + "\"" +
-                             (frame_stamp[i] < 0 ? " (never received)" : "");
-                what += "the mission's target frames " + names + "; does the hub's config publish them?";
+                             (frame_stamp[i] < 0 ? " (never received)" : " (late)");
+                  }
+                what += "the mission's target frames " + names +
+                        (never ? "; does the hub's config publish them?" : "; the hub is behind");
               }
             }
             log->error("step {}: inputs missing after {:.0f} s ({})", js->step, cfg.peer_timeout_s, what);
@@ -548,13 +553,17 @@ int main(int argc, char** argv) {
       if (fixed_mismatch >= 0) {
         const mission::FrameSpec& spec = mission->frames[fixed_mismatch];
         const auto where = [](const Pose& p) {
-          const Vec3 ypr = p.R.eulerAngles(2, 1, 0) + Vec3::Zero();  // R = Rz(yaw) Ry(pitch) Rx(roll); + 0: no "-0"
-          return fmt::format("xyz ({:.6g}, {:.6g}, {:.6g}) rpy ({:.6g}, {:.6g}, {:.6g})", p.p.x(), p.p.y(), p.p.z(),
-                             ypr[2], ypr[1], ypr[0]);
+          // rpy as the files write it, R = Rz(yaw) Ry(pitch) Rx(roll), pitch in [-pi/2, pi/2];
+          // + 0.0 prints -0 as 0.
+          const Mat3& R = p.R;
+          const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0)) + 0.0;
+          const double roll = std::atan2(R(2, 1), R(2, 2)) + 0.0, yaw = std::atan2(R(1, 0), R(0, 0)) + 0.0;
+          return fmt::format("xyz ({:.6g}, {:.6g}, {:.6g}) rpy ({:.6g}, {:.6g}, {:.6g})", p.p.x() + 0.0, p.p.y() + 0.0,
+                             p.p.z() + 0.0, roll, pitch, yaw);
         };
         log->error("{}: /frames/{}/pose: the fixed frame \"{}\" is at {} in the mission, but the hub publishes it at {} "
                    "(more than {:g} m or rad apart): the mission was checked for a frame that is not where the run "
-                   "puts it; make the mission's and the hub config's poses agree",
+                   "puts it; make the hub config publish it as a fixed frame (\"pose\") at the mission's pose",
                    cfg.mission.string(), spec.name, spec.name, where(spec.pose), where(fixed_mismatch_pose),
                    kFixedFrameTolerance);
         process::writeResult(opt, name, {{"passed", false}, {"error", "mission and hub disagree on fixed frame " + spec.name}});
