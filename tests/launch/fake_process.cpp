@@ -16,10 +16,12 @@
 //                                  // publish AgentStatus, hub/agents read SimClock
 //     "wait_for_readers": 0,       // sim_world: SimClock readers to wait for before the clock starts
 //     "end_run": true,             // sim_world: end the run at --duration (final SimClock, exit 0)
-//     "end_with_run": true,        // hub/agents: exit 0 when they see the run end
+//     "end_with_run": true,        // hub/agents: exit when they see the run end, with
+//     "end_exit_code": 0,          //   this code (an agent whose acceptance failed: 1)
 //     "states": ["approach"],      // agents: state names published in AgentStatus, one per
 //     "state_duration": 1.0,       //   state_duration of sim time
-//     "result": {"passed": true}   // written as <out>/<name>.result.json at a normal exit
+//     "result": {"passed": true},  // written as <out>/<name>.result.json at a normal exit
+//     "touch_mb": 64               // allocate and write this many MB before ready, kept to the end
 //   }
 //
 // Every field is optional; unknown fields are errors (exit 2). The process names itself like
@@ -40,6 +42,7 @@
 #include <iostream>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/basic_file_sink.h>
@@ -75,9 +78,11 @@ struct Behaviour {
   int wait_for_readers = 0;
   bool end_run = true;
   bool end_with_run = true;
+  int end_exit_code = 0;
   std::vector<std::string> states = {"idle"};
   double state_duration = 1.0;
   nlohmann::json result = {{"passed", true}};
+  int touch_mb = 0;
 };
 
 Behaviour readBehaviour(const std::string& file) {
@@ -107,6 +112,7 @@ Behaviour readBehaviour(const std::string& file) {
   if (o.has("wait_for_readers")) b.wait_for_readers = o.integer("wait_for_readers");
   if (o.has("end_run")) b.end_run = o.boolean("end_run");
   if (o.has("end_with_run")) b.end_with_run = o.boolean("end_with_run");
+  if (o.has("end_exit_code")) b.end_exit_code = o.integer("end_exit_code", 0, 255);
   if (o.has("states")) {
     const auto& s = o.raw("states");
     if (!s.is_array() || s.empty()) o.fail("states", "a non-empty array of state names", &s);
@@ -121,6 +127,7 @@ Behaviour readBehaviour(const std::string& file) {
     b.result = o.raw("result");
     if (!b.result.is_object()) o.fail("result", "an object", &b.result);
   }
+  if (o.has("touch_mb")) b.touch_mb = o.integer("touch_mb", 0, 4096);
   o.finish();
   return b;
 }
@@ -259,6 +266,9 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Resident memory the launcher's peak-RSS figure must see: every page written.
+  std::vector<char> ballast(static_cast<std::size_t>(b.touch_mb) << 20);
+  for (std::size_t i = 0; i < ballast.size(); i += 4096) ballast[i] = static_cast<char>(i >> 12);
   sleepFor(b.ready_after);
   if (ready_fd >= 0) {
     if (b.ready == "signal") {
@@ -342,7 +352,7 @@ int main(int argc, char** argv) {
       if (b.end_with_run && (finished || sim_gone)) {
         log->info("the run ended ({}) at sim time {} s", finished ? "final SimClock" : "sim_world left", latest_sim_time);
         writeResult(b.result);
-        return 0;
+        return b.end_exit_code;
       }
       if (status_writer && t - last_status >= 0.1) {
         last_status = t;

@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 
@@ -112,6 +113,7 @@ TEST(Launcher, RunsSimHubAndTwoAgentsToTheEndAndPasses) {
   // the first state even when start-up on a loaded machine is late.
   run.duration = 6.0;
   for (auto& a : run.agents) a = {{"states", {"approach_object", "grasp"}}, {"state_duration", 3.0}, {"result", agentResult(true)}};
+  run.agents[0]["touch_mb"] = 96;  // robot 1's agent holds 96 MB more than the others
   auto& l = startLauncher(h, run.write(h));
   const auto e = l.waitExit(180s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
@@ -139,6 +141,19 @@ TEST(Launcher, RunsSimHubAndTwoAgentsToTheEndAndPasses) {
     for (const char* suffix : {".log", ".result.json"})
       EXPECT_TRUE(fs::exists(h.dir() / "run" / (p["name"].get<std::string>() + suffix))) << p["name"] << suffix;
   }
+  // Peak resident memory and CPU time per process, from wait4 (also on the process lines).
+  double agent1_mb = 0, others_max_mb = 0;
+  for (const auto& p : s["processes"]) {
+    ASSERT_TRUE(p["peak_rss_mb"].is_number()) << p.dump();
+    EXPECT_GT(p["peak_rss_mb"].get<double>(), 1.0) << p.dump();
+    EXPECT_GE(p["cpu_user_s"].get<double>(), 0.0) << p.dump();
+    EXPECT_GE(p["cpu_system_s"].get<double>(), 0.0) << p.dump();
+    if (p["name"] == "robot_agent_1") agent1_mb = p["peak_rss_mb"];
+    else others_max_mb = std::max(others_max_mb, p["peak_rss_mb"].get<double>());
+  }
+  EXPECT_GE(agent1_mb, 96.0);
+  EXPECT_GE(agent1_mb, others_max_mb + 80.0) << "robot_agent_1 " << agent1_mb << " MB, the others at most " << others_max_mb;
+  EXPECT_NE(out.find("peak RSS "), std::string::npos) << out;
   ASSERT_EQ(s["robots"].size(), 2U);
   EXPECT_EQ(s["robots"][0]["states"][0]["name"], "approach_object");
   EXPECT_EQ(s["robots"][0]["states"][0]["settle_time"], 0.97);
@@ -271,6 +286,34 @@ TEST(Launcher, AnAgentExitingWithAnErrorIsReportedAndTheRestTornDown) {
     EXPECT_EQ(p["exit"], json({{"code", 128 + SIGTERM}})) << p.dump();  // the fakes exit 143 on SIGTERM
   }
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+}
+
+// At the run end the hub and the agents exit within milliseconds of each other; when one of
+// them fails (an agent whose acceptance failed exits 1), the teardown starts while the others
+// are exiting. Every process's exit must still be collected and reported: a child that became
+// a zombie between the teardown's first reap and its scan of the process table used to be left
+// unreaped (the teardown returned when nothing was live), and its summary line said "not
+// started". That was seen once in a real Exp. 5 run; these fakes did not hit the window in 25
+// rounds of the old code, so this checks the outcome, not the window.
+TEST(Launcher, ProcessesExitingAsTheTeardownStartsAreReapedAndReported) {
+  for (int round = 0; round < 5; ++round) {
+    ProcessHarness h;
+    RunSpec run;
+    run.duration = 0.5;
+    run.agents[0] = {{"end_exit_code", 1}, {"result", agentResult(false)}};
+    auto& l = startLauncher(h, run.write(h));
+    const auto e = l.waitExit(120s);
+    ASSERT_TRUE(e.has_value()) << l.diagnostics();
+    EXPECT_TRUE(e->exited && e->code == 1) << l.diagnostics();
+    const json s = summaryOf(h);
+    ASSERT_TRUE(s.is_object()) << l.diagnostics();
+    for (const auto& p : s["processes"]) {
+      EXPECT_TRUE(p["exit"].is_object()) << "round " << round << ": " << p.dump();
+      EXPECT_TRUE(p["peak_rss_mb"].is_number()) << "round " << round << ": " << p.dump();
+    }
+    EXPECT_EQ(l.stdoutText().find("exit not collected"), std::string::npos) << l.stdoutText();
+    EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+  }
 }
 
 TEST(Launcher, AHubKilledBySignalIsReportedWithTheSignal) {

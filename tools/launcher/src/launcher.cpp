@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/signalfd.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -84,6 +85,8 @@ struct Child {
   double ready_closed_at = -1;  // EOF on the ready pipe without "ready"
   std::optional<ExitStatus> exit;
   double exited_at = -1;
+  // From wait4 when reaped: the process's peak resident set and its CPU time.
+  std::optional<double> peak_rss_mb, cpu_user_s, cpu_system_s;
   bool exit_seen = false;       // the main loop has judged this exit
   bool terminated = false;      // the launcher sent SIGTERM while it ran
   bool killed = false;          // ... and SIGKILL after the grace period
@@ -302,10 +305,17 @@ void Launch::readReady(Child& ch) {
   }
 }
 
+// A child's exit as the summary tells it; a started child whose exit was never collected says so.
+std::string exitText(const Child& ch) {
+  if (ch.exit) return ch.exit->describe();
+  return ch.pid > 0 ? "exit not collected" : "not started";
+}
+
 void Launch::reap() {
   for (;;) {
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    struct rusage ru {};
+    const pid_t pid = wait4(-1, &status, WNOHANG, &ru);
     if (pid <= 0) return;
     bool ours = false;
     for (auto& ch : children_) {
@@ -313,6 +323,9 @@ void Launch::reap() {
       ours = true;
       ch.exit = ExitStatus::fromWaitStatus(status);
       ch.exited_at = now();
+      ch.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // Linux: kilobytes
+      ch.cpu_user_s = static_cast<double>(ru.ru_utime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec);
+      ch.cpu_system_s = static_cast<double>(ru.ru_stime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_stime.tv_usec);
       auto level = ch.exit->success() || ch.terminated ? spdlog::level::info : spdlog::level::err;
       log_->log(level, "{} (pid {}) {}{}", ch.name(), pid, ch.exit->describe(),
                 ch.terminated ? " after the launcher's SIGTERM" : "");
@@ -409,41 +422,45 @@ void Launch::teardown() {
                                ") from " + owner(p));
     }
   }
-  if (live.empty()) return;
-  std::string names;
-  for (const auto& p : live) names += (names.empty() ? "" : ", ") + p.comm + " " + std::to_string(p.pid);
-  log_->info("stopping {} process(es): {} (SIGTERM, SIGKILL after {})", live.size(), names, seconds(o_.grace));
-  // The whole process group of every child, then anything else that descends from us (a
-  // grandchild that left its group).
-  for (auto& ch : children_) {
-    if (ch.pid <= 0) continue;
-    if (!ch.exit) ch.terminated = true;
-    killpg(ch.pid, SIGTERM);
-  }
-  std::set<pid_t> groups(child_pids.begin(), child_pids.end());
-  for (const auto& p : live)
-    if (groups.count(p.pgrp) == 0) kill(p.pid, SIGTERM);
-
-  const double deadline = now() + o_.grace;
-  while (!live.empty() && now() < deadline && !interrupt_again_) {
-    pollOnce(std::min(0.05, deadline - now()));
-    live = liveProcesses();
-  }
+  // Nothing running (a child that exited between the reap above and the table scan is a
+  // zombie, not live): no signal to send, but still the reaping below, or its exit would
+  // go unreported.
   if (!live.empty()) {
-    names.clear();
+    std::string names;
     for (const auto& p : live) names += (names.empty() ? "" : ", ") + p.comm + " " + std::to_string(p.pid);
-    log_->warn("still running after {}: {}; sending SIGKILL", seconds(o_.grace), names);
+    log_->info("stopping {} process(es): {} (SIGTERM, SIGKILL after {})", live.size(), names, seconds(o_.grace));
+    // The whole process group of every child, then anything else that descends from us (a
+    // grandchild that left its group).
     for (auto& ch : children_) {
       if (ch.pid <= 0) continue;
-      if (!ch.exit) ch.killed = true;
-      killpg(ch.pid, SIGKILL);
+      if (!ch.exit) ch.terminated = true;
+      killpg(ch.pid, SIGTERM);
     }
-    for (const auto& p : live) kill(p.pid, SIGKILL);
-    const double kill_deadline = now() + 10.0;
-    while (!live.empty() && now() < kill_deadline) {
-      pollOnce(0.02);
+    std::set<pid_t> groups(child_pids.begin(), child_pids.end());
+    for (const auto& p : live)
+      if (groups.count(p.pgrp) == 0) kill(p.pid, SIGTERM);
+
+    const double deadline = now() + o_.grace;
+    while (!live.empty() && now() < deadline && !interrupt_again_) {
+      pollOnce(std::min(0.05, deadline - now()));
       live = liveProcesses();
-      for (const auto& p : live) kill(p.pid, SIGKILL);  // also any newly forked one
+    }
+    if (!live.empty()) {
+      names.clear();
+      for (const auto& p : live) names += (names.empty() ? "" : ", ") + p.comm + " " + std::to_string(p.pid);
+      log_->warn("still running after {}: {}; sending SIGKILL", seconds(o_.grace), names);
+      for (auto& ch : children_) {
+        if (ch.pid <= 0) continue;
+        if (!ch.exit) ch.killed = true;
+        killpg(ch.pid, SIGKILL);
+      }
+      for (const auto& p : live) kill(p.pid, SIGKILL);
+      const double kill_deadline = now() + 10.0;
+      while (!live.empty() && now() < kill_deadline) {
+        pollOnce(0.02);
+        live = liveProcesses();
+        for (const auto& p : live) kill(p.pid, SIGKILL);  // also any newly forked one
+      }
     }
   }
   // Zombies of our own children and of orphans handed to us: reap them all.
@@ -649,8 +666,11 @@ int Launch::finish() {
                         {"ready", ch.ready},
                         {"ready_after_s", ch.ready ? nlohmann::json(ch.ready_at - ch.started_at) : nlohmann::json()},
                         {"exit", ch.exit ? ch.exit->toJson() : nlohmann::json()},
-                        {"exit_description", ch.exit ? ch.exit->describe() : std::string("not started")},
+                        {"exit_description", exitText(ch)},
                         {"exited_at_s", ch.exit ? nlohmann::json(ch.exited_at) : nlohmann::json()},
+                        {"peak_rss_mb", ch.peak_rss_mb ? nlohmann::json(*ch.peak_rss_mb) : nlohmann::json()},
+                        {"cpu_user_s", ch.cpu_user_s ? nlohmann::json(*ch.cpu_user_s) : nlohmann::json()},
+                        {"cpu_system_s", ch.cpu_system_s ? nlohmann::json(*ch.cpu_system_s) : nlohmann::json()},
                         {"terminated_by_launcher", ch.terminated},
                         {"killed_after_grace", ch.killed},
                         {"log", ch.log.filename().string()},
@@ -713,8 +733,15 @@ int Launch::finish() {
     vendor.resize(7, ' ');
     os << "  " << name << "  " << vendor << "  pid " << ch.pid << "  "
        << (ch.ready ? "ready after " + seconds(ch.ready_at - ch.started_at) : std::string("never ready")) << "  "
-       << (ch.exit ? ch.exit->describe() : std::string("not started"))
-       << (ch.killed ? " (SIGKILL after the grace period)" : ch.terminated ? " (stopped by the launcher)" : "") << '\n';
+       << exitText(ch)
+       << (ch.killed ? " (SIGKILL after the grace period)" : ch.terminated ? " (stopped by the launcher)" : "");
+    if (ch.peak_rss_mb) {
+      char usage[96];
+      std::snprintf(usage, sizeof usage, "  peak RSS %.1f MB, CPU %.1f s user + %.1f s system", *ch.peak_rss_mb,
+                    *ch.cpu_user_s, *ch.cpu_system_s);
+      os << usage;
+    }
+    os << '\n';
   }
   os << '\n' << robotTable(robots);
   os << "run folder: " << out_.string() << " (summary.json, <process>.log, <process>.result.json)\n";
