@@ -312,6 +312,9 @@ TEST(Launcher, ProcessesExitingAsTheTeardownStartsAreReapedAndReported) {
       EXPECT_TRUE(p["peak_rss_mb"].is_number()) << "round " << round << ": " << p.dump();
     }
     EXPECT_EQ(l.stdoutText().find("exit not collected"), std::string::npos) << l.stdoutText();
+    // It failed at the run end, not during it.
+    EXPECT_NE(l.stdoutText().find("failure: robot_agent_1 exited with code 1 after the run end"), std::string::npos)
+        << l.stdoutText();
     EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
   }
 }

@@ -549,9 +549,12 @@ int Launch::run() {
       if (!ch.exit || ch.exit_seen) continue;
       ch.exit_seen = true;
       if (!ch.exit->success()) {
-        const std::string what = ch.name() + " " + ch.exit->describe() +
-                                 (ch.ready ? " during the run" : " before signalling ready") + " (pid " +
-                                 std::to_string(ch.pid) + ")";
+        // After the run end: sim_world has exited 0, or the launcher's monitor has seen its final
+        // step (an agent that judges its acceptance at the final step may exit first).
+        if (monitor_ && run_ended_at_ < 0) monitor_->update();
+        const bool after_end = run_ended_at_ >= 0 || (monitor_ && monitor_->finalStepSeen());
+        const char* when = !ch.ready ? " before signalling ready" : after_end ? " after the run end" : " during the run";
+        const std::string what = ch.name() + " " + ch.exit->describe() + when + " (pid " + std::to_string(ch.pid) + ")";
         const std::string tail = ch.outputTail(8);
         if (c_.continue_on_agent_failure && ch.ready && ch.entry->role == Role::RobotAgent && run_ended_at_ < 0) {
           // The run goes on: sim_world holds this robot; the failure fails the run at the end.

@@ -93,6 +93,8 @@ const ProgressSnapshot& RunMonitor::update() {
   return snap_;
 }
 
+bool RunMonitor::finalStepSeen() const { return snap_.sim_clock && finishedFlag(*snap_.sim_clock); }
+
 std::vector<std::string> RunMonitor::incompatibleTopics() const {
   std::vector<std::string> out;
   if (sim_clock_.status().incompatible_qos > 0) out.push_back(sim_clock_.topic().name);

@@ -30,6 +30,8 @@ class RunMonitor {
   // Takes what arrived since the last call and returns the latest of everything.
   const ProgressSnapshot& update();
   const ProgressSnapshot& snapshot() const { return snap_; }
+  // Whether sim_world's final SimClock (the run's last step) has been seen (after update()).
+  bool finalStepSeen() const;
 
   // Readers that found a writer with incompatible QoS (should never happen; reported once).
   std::vector<std::string> incompatibleTopics() const;
