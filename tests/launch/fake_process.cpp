@@ -269,6 +269,9 @@ int main(int argc, char** argv) {
   // Resident memory the launcher's peak-RSS figure must see: every page written.
   std::vector<char> ballast(static_cast<std::size_t>(b.touch_mb) << 20);
   for (std::size_t i = 0; i < ballast.size(); i += 4096) ballast[i] = static_cast<char>(i >> 12);
+  long ballast_sum = 0;  // read back and logged, so that the writes cannot be optimized away
+  for (std::size_t i = 0; i < ballast.size(); i += 4096) ballast_sum += ballast[i];
+  if (b.touch_mb > 0) log->info("holding {} MB (checksum {})", b.touch_mb, ballast_sum);
   sleepFor(b.ready_after);
   if (ready_fd >= 0) {
     if (b.ready == "signal") {

@@ -299,6 +299,7 @@ TEST(Launcher, ProcessesExitingAsTheTeardownStartsAreReapedAndReported) {
   for (int round = 0; round < 5; ++round) {
     ProcessHarness h;
     RunSpec run;
+    run.sim = {{"wait_for_readers", 4}};  // the launcher's monitor sees the final step too
     run.duration = 0.5;
     run.agents[0] = {{"end_exit_code", 1}, {"result", agentResult(false)}};
     auto& l = startLauncher(h, run.write(h));

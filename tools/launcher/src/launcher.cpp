@@ -431,9 +431,13 @@ void Launch::teardown() {
     log_->info("stopping {} process(es): {} (SIGTERM, SIGKILL after {})", live.size(), names, seconds(o_.grace));
     // The whole process group of every child, then anything else that descends from us (a
     // grandchild that left its group).
+    // Flagged as stopped only if the child itself still runs: one that exited by itself and
+    // awaits reaping is judged on its own exit and result.
+    std::set<pid_t> live_pids;
+    for (const auto& p : live) live_pids.insert(p.pid);
     for (auto& ch : children_) {
       if (ch.pid <= 0) continue;
-      if (!ch.exit) ch.terminated = true;
+      if (!ch.exit && live_pids.count(ch.pid)) ch.terminated = true;
       killpg(ch.pid, SIGTERM);
     }
     std::set<pid_t> groups(child_pids.begin(), child_pids.end());
@@ -449,9 +453,11 @@ void Launch::teardown() {
       names.clear();
       for (const auto& p : live) names += (names.empty() ? "" : ", ") + p.comm + " " + std::to_string(p.pid);
       log_->warn("still running after {}: {}; sending SIGKILL", seconds(o_.grace), names);
+      std::set<pid_t> still;
+      for (const auto& p : live) still.insert(p.pid);
       for (auto& ch : children_) {
         if (ch.pid <= 0) continue;
-        if (!ch.exit) ch.killed = true;
+        if (!ch.exit && still.count(ch.pid)) ch.killed = true;
         killpg(ch.pid, SIGKILL);
       }
       for (const auto& p : live) kill(p.pid, SIGKILL);
