@@ -562,7 +562,7 @@ int Launch::run() {
         const char* when = !ch.ready ? " before signalling ready" : after_end ? " after the run end" : " during the run";
         const std::string what = ch.name() + " " + ch.exit->describe() + when + " (pid " + std::to_string(ch.pid) + ")";
         const std::string tail = ch.outputTail(8);
-        if (c_.continue_on_agent_failure && ch.ready && ch.entry->role == Role::RobotAgent && run_ended_at_ < 0) {
+        if (c_.continue_on_agent_failure && ch.ready && ch.entry->role == Role::RobotAgent && !after_end) {
           // The run goes on: sim_world holds this robot; the failure fails the run at the end.
           if (deferred_failures_.empty()) deferred_failed_process_ = ch.name();
           deferred_failures_.push_back(what);
