@@ -562,11 +562,15 @@ int Launch::run() {
         const char* when = !ch.ready ? " before signalling ready" : after_end ? " after the run end" : " during the run";
         const std::string what = ch.name() + " " + ch.exit->describe() + when + " (pid " + std::to_string(ch.pid) + ")";
         const std::string tail = ch.outputTail(8);
-        if (c_.continue_on_agent_failure && ch.ready && ch.entry->role == Role::RobotAgent && !after_end) {
-          // The run goes on: sim_world holds this robot; the failure fails the run at the end.
+        if (c_.continue_on_agent_failure && ch.ready && ch.entry->role == Role::RobotAgent && run_ended_at_ < 0) {
+          // The run goes on (or, after its final step, finishes): sim_world holds this robot;
+          // the failure fails the run at the end.
           if (deferred_failures_.empty()) deferred_failed_process_ = ch.name();
           deferred_failures_.push_back(what);
-          log_->error("{}; the run continues (agent_failure: continue), sim_world holds its robot", what);
+          if (after_end)
+            log_->error("{}; the others finish the run (agent_failure: continue)", what);
+          else
+            log_->error("{}; the run continues (agent_failure: continue), sim_world holds its robot", what);
           if (!tail.empty()) log_->error("last lines of {}:\n{}", ch.console.string(), indent(tail, "    "));
           continue;
         }
