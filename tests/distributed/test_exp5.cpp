@@ -7,12 +7,14 @@
 // And determinism with two robots: the first 43 s twice (through robot2's guards on robot1's
 // status at 37 s and 41 s) give identical telemetry.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -122,6 +124,19 @@ TEST(DistributedExp5, TwoLockstepRunsAreIdenticalThroughThePeerGuards) {
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
 }
 
+// The robots (1, 2) whose agent's log in `out` contains every one of `needles`; all the logs,
+// for the failure message.
+std::vector<int> agentsSaying(const fs::path& out, const std::vector<std::string>& needles, std::string& logs) {
+  std::vector<int> said;
+  for (int id : {1, 2}) {
+    const std::string log = readFile(out / ("robot_agent_" + std::to_string(id) + ".log"));
+    logs += log;
+    if (std::all_of(needles.begin(), needles.end(), [&](const std::string& n) { return log.find(n) != std::string::npos; }))
+      said.push_back(id);
+  }
+  return said;
+}
+
 // The shipped Exp. 5 run (Cyclone DDS, `duration` s) with its hub, mission and agent files
 // copied into dir with absolute paths, after edit(hub, mission, agent) for each agent. Returns
 // the run file.
@@ -169,21 +184,18 @@ TEST(DistributedExp5, AFixedFrameTheHubPutsElsewhereIsAnError) {
   EXPECT_TRUE(e->exited && e->code != 0) << l.diagnostics();
   // The first agent to fail stops the run (the launcher's default teardown), so the other may
   // be stopped before its own first step with the frame: one of them, at least, says it.
-  int said = 0;
   std::string logs;
-  for (int id : {1, 2}) {
-    const std::string log = readFile(h.dir() / "out" / ("robot_agent_" + std::to_string(id) + ".log"));
-    logs += log;
-    if (log.find((h.dir() / "mission.json").string() + ": /frames/meeting_point/pose: the fixed frame "
-                 "\"meeting_point\" is at xyz (0, 0, 0.4) rpy (0.1, -0.2, -0.5) in the mission, but the hub publishes "
-                 "it at xyz (0, 0, 0.38) rpy (0, 0, 0)") == std::string::npos)
-      continue;
-    ++said;
+  const std::vector<int> said = agentsSaying(
+      h.dir() / "out",
+      {(h.dir() / "mission.json").string() + ": /frames/meeting_point/pose: the fixed frame \"meeting_point\" is at "
+       "xyz (0, 0, 0.4) rpy (0.1, -0.2, -0.5) in the mission, but the hub publishes it at xyz (0, 0, 0.38) rpy (0, 0, 0)"},
+      logs);
+  EXPECT_FALSE(said.empty()) << logs;
+  for (int id : said) {
     const json r = readJson(h.dir() / "out" / ("robot_agent_" + std::to_string(id) + ".result.json"));
     ASSERT_TRUE(r.is_object()) << l.diagnostics();
     EXPECT_EQ(r["error"], "mission and hub disagree on fixed frame meeting_point") << r.dump(2);
   }
-  EXPECT_GE(said, 1) << logs;
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
 }
 
@@ -203,16 +215,14 @@ TEST(DistributedExp5, AMissionFrameTheHubDoesNotPublishIsNamed) {
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
   EXPECT_TRUE(e->exited && e->code != 0) << l.diagnostics();
   // Both time out at the same step; the first stops the run, so one of them, at least, says it.
-  int said = 0;
   std::string logs;
-  for (int id : {1, 2}) {
-    const std::string log = readFile(h.dir() / "out" / ("robot_agent_" + std::to_string(id) + ".log"));
-    logs += log;
-    said += log.find("inputs missing after 3 s (the hub's data for mocap frame") != std::string::npos &&
-            log.find("the mission's target frames \"meeting_point\" (never received); does the hub's config publish "
-                     "them?") != std::string::npos;
-  }
-  EXPECT_GE(said, 1) << logs;
+  EXPECT_FALSE(agentsSaying(h.dir() / "out",
+                            {"inputs missing after 3 s (the hub's data for mocap frame",
+                             "the mission's target frames \"meeting_point\" (never received); does the hub's config "
+                             "publish them?"},
+                            logs)
+                   .empty())
+      << logs;
   EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
 }
 

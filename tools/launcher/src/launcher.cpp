@@ -425,21 +425,25 @@ void Launch::teardown() {
   // Nothing running (a child that exited between the reap above and the table scan is a
   // zombie, not live): no signal to send, but still the reaping below, or its exit would
   // go unreported.
+  // Signals the process group of every child; a child is flagged (terminated / killed) only if
+  // it still runs itself: one that exited by itself and awaits reaping is judged on its own
+  // exit and result.
+  auto signalChildren = [&](int sig, bool Child::*flag) {
+    std::set<pid_t> running;
+    for (const auto& p : live) running.insert(p.pid);
+    for (auto& ch : children_) {
+      if (ch.pid <= 0) continue;
+      if (!ch.exit && running.count(ch.pid)) ch.*flag = true;
+      killpg(ch.pid, sig);
+    }
+  };
   if (!live.empty()) {
     std::string names;
     for (const auto& p : live) names += (names.empty() ? "" : ", ") + p.comm + " " + std::to_string(p.pid);
     log_->info("stopping {} process(es): {} (SIGTERM, SIGKILL after {})", live.size(), names, seconds(o_.grace));
     // The whole process group of every child, then anything else that descends from us (a
     // grandchild that left its group).
-    // Flagged as stopped only if the child itself still runs: one that exited by itself and
-    // awaits reaping is judged on its own exit and result.
-    std::set<pid_t> live_pids;
-    for (const auto& p : live) live_pids.insert(p.pid);
-    for (auto& ch : children_) {
-      if (ch.pid <= 0) continue;
-      if (!ch.exit && live_pids.count(ch.pid)) ch.terminated = true;
-      killpg(ch.pid, SIGTERM);
-    }
+    signalChildren(SIGTERM, &Child::terminated);
     std::set<pid_t> groups(child_pids.begin(), child_pids.end());
     for (const auto& p : live)
       if (groups.count(p.pgrp) == 0) kill(p.pid, SIGTERM);
@@ -453,13 +457,7 @@ void Launch::teardown() {
       names.clear();
       for (const auto& p : live) names += (names.empty() ? "" : ", ") + p.comm + " " + std::to_string(p.pid);
       log_->warn("still running after {}: {}; sending SIGKILL", seconds(o_.grace), names);
-      std::set<pid_t> still;
-      for (const auto& p : live) still.insert(p.pid);
-      for (auto& ch : children_) {
-        if (ch.pid <= 0) continue;
-        if (!ch.exit && still.count(ch.pid)) ch.killed = true;
-        killpg(ch.pid, SIGKILL);
-      }
+      signalChildren(SIGKILL, &Child::killed);
       for (const auto& p : live) kill(p.pid, SIGKILL);
       const double kill_deadline = now() + 10.0;
       while (!live.empty() && now() < kill_deadline) {
