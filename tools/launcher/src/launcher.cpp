@@ -422,9 +422,6 @@ void Launch::teardown() {
                                ") from " + owner(p));
     }
   }
-  // Nothing running (a child that exited between the reap above and the table scan is a
-  // zombie, not live): no signal to send, but still the reaping below, or its exit would
-  // go unreported.
   // Signals the process group of every child; a child is flagged (terminated / killed) only if
   // it still runs itself: one that exited by itself and awaits reaping is judged on its own
   // exit and result.
@@ -437,6 +434,9 @@ void Launch::teardown() {
       killpg(ch.pid, sig);
     }
   };
+  // Nothing running (a child that exited between the reap above and the table scan is a
+  // zombie, not live): no signal to send, but still the reaping below, or its exit would
+  // go unreported.
   if (!live.empty()) {
     std::string names;
     for (const auto& p : live) names += (names.empty() ? "" : ", ") + p.comm + " " + std::to_string(p.pid);
