@@ -190,6 +190,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
   }
   if (acc.has("min_obstacle_distance_m")) s.acceptance.min_obstacle_distance_m = acc.number("min_obstacle_distance_m");
   if (acc.has("joint_limits")) s.acceptance.joint_limits = acc.boolean("joint_limits");
+  if (acc.has("joint_speed_limits")) s.acceptance.joint_speed_limits = acc.boolean("joint_speed_limits");
   acc.finish();
   root.finish();
   return s;
@@ -327,6 +328,15 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
       }
       r.max_joint_limit_activation = std::max(r.max_joint_limit_activation, out.joint_limit_activation[j]);
     }
+    for (int i = 0; i < kNv; ++i) {
+      const double ratio = std::abs(st.qd[i]) / nominal.limits[i].velocity;
+      if (ratio > r.max_speed_ratio) {
+        r.max_speed_ratio = ratio;
+        r.max_speed = std::abs(st.qd[i]);
+        r.max_speed_time_s = t;
+        r.max_speed_coordinate = nominal.bodies[i].joint_name;
+      }
+    }
     if (out.saturated > 0) ++r.saturation_steps;
     if (!out.ok) ++r.controller_error_steps;
     telemetry.row(t, out, out.tau_a, st.q, st.qd, step_min, pos_err, ori_err);
@@ -359,6 +369,8 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
   if (a.joint_limits)
     r.checks.push_back({"min_joint_limit_margin_rad", r.min_joint_limit_margin_rad, 0.0, INFINITY,
                         r.min_joint_limit_margin_rad > 0.0});
+  if (a.joint_speed_limits)
+    r.checks.push_back({"max_speed_ratio", r.max_speed_ratio, 0.0, 1.0, r.max_speed_ratio <= 1.0});
   r.checks.push_back({"controller_error_steps", static_cast<double>(r.controller_error_steps), 0.0, 0.0,
                       r.controller_error_steps == 0});
   r.passed = true;
@@ -382,6 +394,10 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
   j["min_joint_limit_margin_rad"] = r.min_joint_limit_margin_rad;
   j["min_joint_limit_margin_joint"] = r.min_margin_joint;
   j["max_joint_limit_activation"] = r.max_joint_limit_activation;
+  j["max_speed_ratio"] = r.max_speed_ratio;
+  j["max_speed_coordinate"] = r.max_speed_coordinate;
+  j["max_speed"] = r.max_speed;
+  j["max_speed_time_s"] = r.max_speed_time_s;
   j["saturation_steps"] = r.saturation_steps;
   j["controller_error_steps"] = r.controller_error_steps;
   j["wall_time_s"] = r.wall_time_s;
@@ -408,8 +424,10 @@ std::string summaryLine(const ScenarioResult& r) {
                   r.obstacle_contact_steps);
     line += buf;
   }
-  std::snprintf(buf, sizeof buf, "joint-limit margin %.3f rad (%s), max |e - e_d| %.2f mm: %s", r.min_joint_limit_margin_rad,
-                r.min_margin_joint.c_str(), 1e3 * r.max_tracking_error_m, r.passed ? "PASS" : "FAIL");
+  std::snprintf(buf, sizeof buf,
+                "joint-limit margin %.3f rad (%s), max |e - e_d| %.2f mm, max speed %.2fx its limit (%s, %.2f at %.3f s): %s",
+                r.min_joint_limit_margin_rad, r.min_margin_joint.c_str(), 1e3 * r.max_tracking_error_m, r.max_speed_ratio,
+                r.max_speed_coordinate.c_str(), r.max_speed, r.max_speed_time_s, r.passed ? "PASS" : "FAIL");
   return line + buf;
 }
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -387,3 +389,57 @@ TEST_F(ConfigErrors, AgentMalformedJsonGetsTheLine) {
 }
 
 }  // namespace
+
+// A scenario's speed check: every coordinate's largest |qd| against the model's speed limit
+// (URDF velocity for the arm joints, wheel speed x radius for the base), reported in
+// result.json and judged only when "joint_speed_limits" is true.
+TEST_F(ConfigErrors, ScenarioSpeedLimitsAreMeasuredAndJudgedWhenAsked) {
+  // Exp. 1 B asks for 3.1 m in 5 s: the base goes faster than its 10 rad/s wheels allow.
+  const fs::path f = scenario("exp1_b", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = true; });
+  const fs::path out = dir_ / "out" / "b";
+  const Outcome o = run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + out.string());
+  EXPECT_EQ(o.status, 1) << o.out;
+  const json r = readJson(out / "result.json");
+  EXPECT_FALSE(r["passed"].get<bool>());
+  bool found = false;
+  for (const auto& c : r["checks"])
+    if (c["name"] == "max_speed_ratio") {
+      found = true;
+      EXPECT_FALSE(c["passed"].get<bool>());
+      EXPECT_GT(c["value"].get<double>(), 1.0);
+    }
+  EXPECT_TRUE(found) << r.dump(2);
+  // The figure is the plant's: the largest |qd_x| in telemetry.csv, over 0.0475 m x 10 rad/s.
+  ASSERT_EQ(r["max_speed_coordinate"], "base_x") << r.dump(2);
+  std::ifstream csv(out / "telemetry.csv");
+  std::string line;
+  std::getline(csv, line);
+  int column = -1, index = 0;
+  for (std::size_t start = 0; start <= line.size(); ++index) {
+    const std::size_t end = std::min(line.find(',', start), line.size());
+    if (line.substr(start, end - start) == "qd_x") column = index;
+    start = end + 1;
+  }
+  ASSERT_GE(column, 0) << line;
+  double fastest = 0.0;
+  while (std::getline(csv, line)) {
+    std::size_t start = 0;
+    for (int k = 0; k < column; ++k) start = line.find(',', start) + 1;
+    fastest = std::max(fastest, std::abs(std::stod(line.substr(start))));
+  }
+  EXPECT_NEAR(r["max_speed"].get<double>(), fastest, 1e-4 * fastest);  // telemetry.csv keeps 5 digits
+  EXPECT_NEAR(r["max_speed_ratio"].get<double>(), fastest / (0.0475 * 10.0), 1e-4);
+  EXPECT_NE(o.out.find("max speed"), std::string::npos) << o.out;
+
+  // Exp. 4 stays well inside every limit: the same check passes.
+  const fs::path g = scenario("exp4_rhid", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = true; });
+  const Outcome p = run(SIM_WORLD_EXE, "--scenario " + g.string() + " --out " + (dir_ / "out" / "d").string());
+  EXPECT_EQ(p.status, 0) << p.out;
+  EXPECT_LT(readJson(dir_ / "out" / "d" / "result.json")["max_speed_ratio"].get<double>(), 1.0);
+}
+
+TEST_F(ConfigErrors, ScenarioSpeedLimitsNotABoolean) {
+  const fs::path f = scenario("exp1_a", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = 1; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,
+              "/acceptance/joint_speed_limits", "true or false");
+}

@@ -43,6 +43,7 @@ struct Acceptance {
   std::optional<std::array<double, 2>> settle_fraction;  // settle_time_s / t_f within [lo, hi]
   std::optional<double> min_obstacle_distance_m;         // Bullet distance must stay above
   bool joint_limits = true;                              // arm joints stay within their hard limits
+  bool joint_speed_limits = false;  // every coordinate within its speed limit (unset in a file: reported only)
 };
 
 struct Scenario {
@@ -86,6 +87,12 @@ struct ScenarioResult {
   double min_joint_limit_margin_rad = 0;  // smallest distance of an arm joint to a hard limit
   std::string min_margin_joint;
   double max_joint_limit_activation = 0;
+  // The largest |qd_i| / (speed limit of i) over the run and the coordinates (the model's
+  // limits: URDF velocity for the arm joints, wheel speed x radius for the base), its
+  // coordinate, time and speed. The plant does not enforce these limits; this says whether
+  // the motion was one the robot can make.
+  double max_speed_ratio = 0, max_speed = 0, max_speed_time_s = 0;
+  std::string max_speed_coordinate;
   long saturation_steps = 0, controller_error_steps = 0;
   double wall_time_s = 0;
   std::vector<ScenarioCheck> checks;
