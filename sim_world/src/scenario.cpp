@@ -286,6 +286,7 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
   const double dt = world.config().dt;
   const long steps = std::lround(s.duration / dt);
   const long tf_step = std::lround(s.goal.t_f / dt);
+  const Eigen::Matrix<double, kNumWheels, 3> wheel_map_t = baseWrenchMap(nominal.base).transpose();
   double last_outside = 0.0;
   double min_dist = INFINITY;
   r.min_joint_limit_margin_rad = INFINITY;
@@ -328,14 +329,26 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
       }
       r.max_joint_limit_activation = std::max(r.max_joint_limit_activation, out.joint_limit_activation[j]);
     }
-    for (int i = 0; i < kNv; ++i) {
-      const double ratio = std::abs(st.qd[i]) / nominal.limits[i].velocity;
-      if (ratio > r.max_speed_ratio) {
-        r.max_speed_ratio = ratio;
-        r.max_speed = std::abs(st.qd[i]);
-        r.max_speed_time_s = t;
-        r.max_speed_coordinate = nominal.bodies[i].joint_name;
-      }
+    {
+      // Arm joints against their URDF speed; the base through its wheels, omega = J_b^T
+      // [R(yaw)^T v_xy; yaw rate] (the dual of (104)), against the wheels' URDF speed.
+      const auto consider = [&](double speed, double limit, const std::string& name) {
+        double ratio = speed / limit;
+        if (!std::isfinite(ratio)) ratio = INFINITY;  // a NaN speed counts as over any limit
+        if (ratio > r.max_speed_ratio) {
+          r.max_speed_ratio = ratio;
+          r.max_speed = speed;
+          r.max_speed_time_s = t;
+          r.max_speed_coordinate = name;
+        }
+      };
+      for (int i = kNumBaseDof; i < kNv; ++i)
+        consider(std::abs(st.qd[i]), nominal.limits[i].velocity, nominal.bodies[i].joint_name);
+      const double c = std::cos(st.q[2]), sn = std::sin(st.q[2]);
+      const Vec3 twist(c * st.qd[0] + sn * st.qd[1], -sn * st.qd[0] + c * st.qd[1], st.qd[2]);
+      const Vec4 wheel = wheel_map_t * twist;
+      for (int w = 0; w < kNumWheels; ++w)
+        consider(std::abs(wheel[w]), nominal.base.wheel_velocity, kActuatorNames[w]);
     }
     if (out.saturated > 0) ++r.saturation_steps;
     if (!out.ok) ++r.controller_error_steps;

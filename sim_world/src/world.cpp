@@ -245,10 +245,11 @@ World::World(const WorldConfig& config) : impl_(std::make_unique<Impl>()) {
   info.m_leastSquaresResidualThreshold = config.solver_residual_threshold;
   info.m_timeStep = config.dt;
   // Each simulation island (a robot with what touches it, a resting box) is solved on its own,
-  // with its own early exit, instead of islands being merged into batches of 128 rows: robots
-  // apart from each other then do not share a solver loop (one robot's result no longer
-  // depends on how the other's rows converge), and islands that converge early stop early.
-  info.m_minimumSolverBatchSize = 1;
+  // with its own early exit: Bullet merges islands until a batch holds more than this many
+  // constraints and contact manifolds (128 by default), and with 0 every island with any is a
+  // batch. Robots apart from each other then do not share a solver loop (one robot's result
+  // no longer depends on how the other's rows converge), and an island that converges stops.
+  info.m_minimumSolverBatchSize = 0;
   if (config.floor) {
     auto shape = std::make_unique<btBoxShape>(btVector3(50.0, 50.0, 0.05));
     shape->setMargin(config.collision_margin);

@@ -10,8 +10,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 #include "rhid/launch/domain.hpp"
@@ -390,9 +392,9 @@ TEST_F(ConfigErrors, AgentMalformedJsonGetsTheLine) {
 
 }  // namespace
 
-// A scenario's speed check: every coordinate's largest |qd| against the model's speed limit
-// (URDF velocity for the arm joints, wheel speed x radius for the base), reported in
-// result.json and judged only when "joint_speed_limits" is true.
+// A scenario's speed check: the arm joints' |qd| against their URDF speed and the base's
+// motion through the mecanum wheels against theirs, reported in result.json and judged only
+// when "joint_speed_limits" is true.
 TEST_F(ConfigErrors, ScenarioSpeedLimitsAreMeasuredAndJudgedWhenAsked) {
   // Exp. 1 B asks for 3.1 m in 5 s: the base goes faster than its 10 rad/s wheels allow.
   const fs::path f = scenario("exp1_b", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = true; });
@@ -409,27 +411,42 @@ TEST_F(ConfigErrors, ScenarioSpeedLimitsAreMeasuredAndJudgedWhenAsked) {
       EXPECT_GT(c["value"].get<double>(), 1.0);
     }
   EXPECT_TRUE(found) << r.dump(2);
-  // The figure is the plant's: the largest |qd_x| in telemetry.csv, over 0.0475 m x 10 rad/s.
-  ASSERT_EQ(r["max_speed_coordinate"], "base_x") << r.dump(2);
+  EXPECT_NE(o.out.find("max speed"), std::string::npos) << o.out;
+
+  // The figure, recomputed from telemetry.csv with the youBot's numbers: arm joints 1.570796
+  // rad/s; a mecanum wheel turns at (+-v_x' +-v_y' + (l + d) w) / r in the base frame, so the
+  // fastest of the four at (|v_x'| + |v_y'| + (l + d) |w|) / r, l + d = 0.235 + 0.15 m,
+  // r = 0.0475 m, against 10 rad/s.
   std::ifstream csv(out / "telemetry.csv");
   std::string line;
   std::getline(csv, line);
-  int column = -1, index = 0;
-  for (std::size_t start = 0; start <= line.size(); ++index) {
+  std::map<std::string, int> column;
+  for (std::size_t start = 0, index = 0; start <= line.size(); ++index) {
     const std::size_t end = std::min(line.find(',', start), line.size());
-    if (line.substr(start, end - start) == "qd_x") column = index;
+    column[line.substr(start, end - start)] = static_cast<int>(index);
     start = end + 1;
   }
-  ASSERT_GE(column, 0) << line;
-  double fastest = 0.0;
+  for (const char* c : {"q_yaw", "qd_x", "qd_y", "qd_yaw", "qd_1", "qd_2", "qd_3", "qd_4", "qd_5"})
+    ASSERT_TRUE(column.count(c)) << c << " in " << line;
+  double ratio = 0.0, wheel_ratio = 0.0;
+  std::vector<double> v;
   while (std::getline(csv, line)) {
-    std::size_t start = 0;
-    for (int k = 0; k < column; ++k) start = line.find(',', start) + 1;
-    fastest = std::max(fastest, std::abs(std::stod(line.substr(start))));
+    v.clear();
+    for (std::size_t start = 0; start <= line.size();) {
+      const std::size_t end = std::min(line.find(',', start), line.size());
+      v.push_back(std::stod(line.substr(start, end - start)));
+      start = end + 1;
+    }
+    const double yaw = v[column["q_yaw"]], vx = v[column["qd_x"]], vy = v[column["qd_y"]], w = v[column["qd_yaw"]];
+    const double bx = std::cos(yaw) * vx + std::sin(yaw) * vy, by = -std::sin(yaw) * vx + std::cos(yaw) * vy;
+    const double wheel = (std::abs(bx) + std::abs(by) + 0.385 * std::abs(w)) / 0.0475 / 10.0;
+    wheel_ratio = std::max(wheel_ratio, wheel);
+    ratio = std::max(ratio, wheel);
+    for (const char* j : {"qd_1", "qd_2", "qd_3", "qd_4", "qd_5"}) ratio = std::max(ratio, std::abs(v[column[j]]) / 1.570796);
   }
-  EXPECT_NEAR(r["max_speed"].get<double>(), fastest, 1e-4 * fastest);  // telemetry.csv keeps 5 digits
-  EXPECT_NEAR(r["max_speed_ratio"].get<double>(), fastest / (0.0475 * 10.0), 1e-4);
-  EXPECT_NE(o.out.find("max speed"), std::string::npos) << o.out;
+  EXPECT_NEAR(r["max_speed_ratio"].get<double>(), ratio, 3e-4 * ratio);  // telemetry.csv keeps 5 digits
+  EXPECT_EQ(ratio, wheel_ratio) << "Exp. 1 B's fastest motion is the base's";
+  EXPECT_EQ(r["max_speed_coordinate"].get<std::string>().rfind("wheel_", 0), 0u) << r.dump(2);
 
   // Exp. 4 stays well inside every limit: the same check passes.
   const fs::path g = scenario("exp4_rhid", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = true; });

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "random_state.hpp"
 #include "rhid/common/error.hpp"
@@ -134,3 +136,18 @@ TEST(ModelLoader, ParameterFileErrorsNameFileAndField) {
 }
 
 }  // namespace
+
+// The wheels' speed and effort limits bound the base (the scenario runner's speed report
+// divides by the speed): a zero is refused at load, naming the wheel.
+TEST(ModelLoader, WheelWithoutASpeedLimitIsRefused) {
+  std::ifstream in(kUrdf);
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = urdf.find("<limit effort=\"30\" velocity=\"10\"/>");
+  ASSERT_NE(at, std::string::npos);
+  urdf.replace(at, std::string("<limit effort=\"30\" velocity=\"10\"/>").size(), "<limit effort=\"30\" velocity=\"0\"/>");
+  const std::string path = writeTemp("youbot_wheel_speed_0.urdf", urdf);
+  const std::string e = errorOf([&] { loadModel(path, RobotParameters{}); });
+  EXPECT_NE(e.find(path), std::string::npos) << e;
+  EXPECT_NE(e.find("wheel \""), std::string::npos) << e;
+  EXPECT_NE(e.find("both > 0"), std::string::npos) << e;
+}

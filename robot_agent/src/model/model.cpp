@@ -203,9 +203,10 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
     double r = 0.0;
     if (wl->collision && wl->collision->geometry && wl->collision->geometry->type == urdf::Geometry::CYLINDER)
       r = std::static_pointer_cast<urdf::Cylinder>(wl->collision->geometry)->radius;
-    if (!(l > 0.0) || !(d > 0.0) || !(r > 0.0) || !j->limits)
+    if (!(l > 0.0) || !(d > 0.0) || !(r > 0.0) || !j->limits || !(j->limits->effort > 0.0) ||
+        !(j->limits->velocity > 0.0))
       throw Error(file + ": wheel \"" + std::string(wheels[w]) +
-                  "\": expected it at (+-l, +-d) with a cylinder collision and <limit effort velocity>");
+                  "\": expected it at (+-l, +-d) with a cylinder collision and <limit effort velocity>, both > 0");
     if (w == 0) {
       model.base = {r, l, d, j->limits->effort, j->limits->velocity};
     } else if (std::abs(l - model.base.half_length) > 1e-9 || std::abs(d - model.base.half_width) > 1e-9 ||

@@ -87,10 +87,11 @@ struct ScenarioResult {
   double min_joint_limit_margin_rad = 0;  // smallest distance of an arm joint to a hard limit
   std::string min_margin_joint;
   double max_joint_limit_activation = 0;
-  // The largest |qd_i| / (speed limit of i) over the run and the coordinates (the model's
-  // limits: URDF velocity for the arm joints, wheel speed x radius for the base), its
-  // coordinate, time and speed. The plant does not enforce these limits; this says whether
-  // the motion was one the robot can make.
+  // The largest speed / speed limit over the run, of the arm joints (|qd_i| against the URDF
+  // velocity) and of the four wheels (the base's motion through the mecanum kinematics,
+  // against the wheels' URDF velocity); which joint or wheel, when, and its speed (rad/s).
+  // The plant does not enforce these limits: a ratio above 1 is a motion the robot's motors
+  // could not make.
   double max_speed_ratio = 0, max_speed = 0, max_speed_time_s = 0;
   std::string max_speed_coordinate;
   long saturation_steps = 0, controller_error_steps = 0;
