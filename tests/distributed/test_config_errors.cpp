@@ -447,6 +447,7 @@ TEST_F(ConfigErrors, ScenarioSpeedLimitsAreMeasuredAndJudgedWhenAsked) {
   EXPECT_NEAR(r["max_speed_ratio"].get<double>(), ratio, 3e-4 * ratio);  // telemetry.csv keeps 5 digits
   EXPECT_EQ(ratio, wheel_ratio) << "Exp. 1 B's fastest motion is the base's";
   EXPECT_EQ(r["max_speed_coordinate"].get<std::string>().rfind("wheel_", 0), 0u) << r.dump(2);
+  EXPECT_NEAR(r["max_speed"].get<double>(), 10.0 * r["max_speed_ratio"].get<double>(), 1e-9);  // rad/s of that wheel
 
   // Exp. 4 stays well inside every limit: the same check passes.
   const fs::path g = scenario("exp4_rhid", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = true; });
