@@ -236,10 +236,7 @@ void profileLimits(const Model& model, const VecN& q0, const VecN& dq, double t_
         row.joint_speed_limit = model.limits[i].velocity;
       }
     }
-    // Wheel speeds: omega = J_b^T [R(yaw)^T v_xy; yaw rate] (the dual of (104)).
-    const double c = std::cos(q[2]), s = std::sin(q[2]);
-    const Vec3 twist(c * qd[0] + s * qd[1], -s * qd[0] + c * qd[1], qd[2]);
-    const Vec4 wheel = Jb.transpose() * twist;
+    const Vec4 wheel = wheelSpeeds(Jb, q[2], qd[0], qd[1], qd[2]);
     for (int w = 0; w < kNumWheels; ++w) {
       const double r = std::abs(wheel[w]) / model.base.wheel_velocity;
       if (r > row.velocity_ratio) {

@@ -286,7 +286,7 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
   const double dt = world.config().dt;
   const long steps = std::lround(s.duration / dt);
   const long tf_step = std::lround(s.goal.t_f / dt);
-  const Eigen::Matrix<double, kNumWheels, 3> wheel_map_t = baseWrenchMap(nominal.base).transpose();
+  const Mat34 wheel_map = baseWrenchMap(nominal.base);
   double last_outside = 0.0;
   double min_dist = INFINITY;
   r.min_joint_limit_margin_rad = INFINITY;
@@ -330,8 +330,7 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
       r.max_joint_limit_activation = std::max(r.max_joint_limit_activation, out.joint_limit_activation[j]);
     }
     {
-      // Arm joints against their URDF speed; the base through its wheels, omega = J_b^T
-      // [R(yaw)^T v_xy; yaw rate] (the dual of (104)), against the wheels' URDF speed.
+      // Arm joints against their URDF speed; the base through its wheels against theirs.
       const auto consider = [&](double speed, double limit, const std::string& name) {
         double ratio = speed / limit;
         if (!std::isfinite(ratio)) ratio = INFINITY;  // a NaN speed counts as over any limit
@@ -344,9 +343,7 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
       };
       for (int i = kNumBaseDof; i < kNv; ++i)
         consider(std::abs(st.qd[i]), nominal.limits[i].velocity, nominal.bodies[i].joint_name);
-      const double c = std::cos(st.q[2]), sn = std::sin(st.q[2]);
-      const Vec3 twist(c * st.qd[0] + sn * st.qd[1], -sn * st.qd[0] + c * st.qd[1], st.qd[2]);
-      const Vec4 wheel = wheel_map_t * twist;
+      const Vec4 wheel = wheelSpeeds(wheel_map, st.q[2], st.qd[0], st.qd[1], st.qd[2]);
       for (int w = 0; w < kNumWheels; ++w)
         consider(std::abs(wheel[w]), nominal.base.wheel_velocity, kActuatorNames[w]);
     }

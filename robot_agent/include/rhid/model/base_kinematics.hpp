@@ -22,6 +22,7 @@
 //   pairs working against each other produce no wrench.
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "rhid/model/model.hpp"
 
@@ -41,6 +42,14 @@ inline constexpr const char* kActuatorNames[kNumActuators] = {
 Mat43 wheelTorqueMap(const BaseGeometry& base);
 // (104) J_b = pinv(J_b^+): wheel torques -> base-frame wrench [f_x, f_y, n_z].
 Mat34 baseWrenchMap(const BaseGeometry& base);
+
+// Wheel speeds [rad/s] of a base moving at qd = (x', y', yaw') (world frame) at heading yaw:
+// omega = J_b^T [R(yaw)^T (x', y'); yaw'], the dual of (104) (power: tau_w . omega = wrench . twist).
+// Jb from baseWrenchMap().
+inline Vec4 wheelSpeeds(const Mat34& Jb, double yaw, double xd, double yd, double yawd) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return Jb.transpose() * Eigen::Vector3d(c * xd + s * yd, -s * xd + c * yd, yawd);
+}
 
 // (79) tau_a = [J_b^+ [R(yaw)^T tau_xy; tau_yaw]; tau_arm]: generalized torque -> actuators.
 VecA distributeTorque(const BaseGeometry& base, double yaw, const VecN& tau);
