@@ -79,6 +79,9 @@ int main(int argc, char** argv) {
   rhid.rhid.obstacles.points = {ee, base};
   rhid.rhid.obstacles.d_m = 0.05;
   rhid.rhid.obstacles.d_M = 0.25;
+  // The same without the hierarchy's conflict test: what the test costs.
+  ControllerConfig rhid_no_conflict = rhid;
+  rhid_no_conflict.rhid.conflict_threshold = 0.0;
   ControllerConfig pd = rhid;
   pd.type = "pd";
   pd.rhid.law = ControlLaw::kPd;
@@ -91,11 +94,12 @@ int main(int argc, char** argv) {
   hqp.type = "hqp";
   hqp.hqp.kp_position = hqp.hqp.kd_position = 4.0;
   std::printf("one control step, %d closed-loop steps each (model plant, true parameters)\n", steps);
-  std::printf("%-6s %12s %12s %18s %8s\n", "law", "median (us)", "p99 (us)", "allocations/step", "levels");
-  for (auto [name, cfg, n] : {std::tuple{"rhid", &rhid, steps}, std::tuple{"pd", &pd, steps},
+  std::printf("%-16s %12s %12s %18s %8s\n", "law", "median (us)", "p99 (us)", "allocations/step", "levels");
+  for (auto [name, cfg, n] : {std::tuple{"rhid", &rhid, steps}, std::tuple{"rhid-no-conflict", &rhid_no_conflict, steps},
+                              std::tuple{"pd", &pd, steps},
                               std::tuple{"hqp", &hqp, std::max(200, steps / 20)}}) {
     const Figures f = run(nominal, truth, *cfg, n);
-    std::printf("%-6s %12.2f %12.2f %18.2f %8d\n", name, f.median_us, f.p99_us, f.allocations_per_step,
+    std::printf("%-16s %12.2f %12.2f %18.2f %8d\n", name, f.median_us, f.p99_us, f.allocations_per_step,
                 f.levels_with_rows);
   }
   return 0;

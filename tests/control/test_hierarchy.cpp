@@ -1,6 +1,9 @@
 // The hierarchy (11)-(13)/(35)-(36): the projector properties (14)-(19) on random states of
 // the ideal model, decoupled task dynamics (46), no leak from an infeasible lower task to the
-// higher ones, the rank threshold, finite output on bad input, and the truncated LDLT itself.
+// higher ones, the rank threshold, the conflict test, finite output on bad input, and the
+// truncated LDLT itself. The paper's identities are for levels that keep all their rows; random
+// rows often come within the conflict test's angle of higher levels' rows (8 DoF, 7-8 rows), so
+// those tests run the hierarchy without it (conflict threshold 0), as the paper writes it.
 
 #include <gtest/gtest.h>
 
@@ -68,7 +71,7 @@ TEST_F(HierarchyTest, ProjectorPropertiesHold) {
   for (int k = 0; k < 200; ++k) {
     state();
     std::array<LevelRows, 4> L = {randomLevel(2), randomLevel(2), randomLevel(2), randomLevel(1)};
-    Hierarchy h(1e-10);
+    Hierarchy h(1e-10, IntermediateValue::kPaper, 0.0);
     VecN tau;
     ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 4, tau));
     std::array<MatN, 5> N;  // N[0] = I, N[i] after level i
@@ -123,7 +126,7 @@ TEST_F(HierarchyTest, FeasibleLevelsGetExactlyTheirAccelerations) {
   for (int k = 0; k < 200; ++k) {
     state();
     std::array<LevelRows, 3> L = {randomLevel(3), randomLevel(2), randomLevel(2)};
-    Hierarchy h;
+    Hierarchy h(1e-8, IntermediateValue::kPaper, 0.0);
     VecN tau;
     ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 3, tau));
     // Relative to the size of the terms that cancel in J A^-1 (tau - b) (random rows can be
@@ -149,7 +152,7 @@ TEST_F(HierarchyTest, InfeasibleLowerTaskDoesNotLeakIntoHigherOnes) {
       const Eigen::Matrix<double, 1, kNv> row = n(rng) * L[0].J.row(0) + n(rng) * L[1].J.row(1) + n(rng) * L[2].J.row(r % 2);
       L[3].push(row, n(rng), 10.0 * n(rng), 1.0);
     }
-    Hierarchy with, without;
+    Hierarchy with(1e-8, IntermediateValue::kPaper, 0.0), without(1e-8, IntermediateValue::kPaper, 0.0);
     VecN tau_with, tau_without;
     ASSERT_TRUE(with.solve(data.A, Ainv, data.b, L.data(), 4, tau_with));
     ASSERT_TRUE(without.solve(data.A, Ainv, data.b, L.data(), 3, tau_without));
@@ -158,6 +161,83 @@ TEST_F(HierarchyTest, InfeasibleLowerTaskDoesNotLeakIntoHigherOnes) {
     EXPECT_EQ(with.report(3).lost_rank, 3) << "the infeasible level reports the directions it lost";
   }
   EXPECT_LT(worst, 1e-9) << "higher levels' accelerations with and without the infeasible level";
+}
+
+TEST_F(HierarchyTest, WithTheConflictTestKeptRowsDoNotFeelLowerLevels) {
+  // The same with the conflict test on (the default): a row it drops is given up, and lower
+  // levels may move it; every row a level keeps gets the same acceleration whatever is below.
+  double worst = 0;
+  int dropped = 0, kept = 0;
+  for (int k = 0; k < 200; ++k) {
+    state();
+    std::array<LevelRows, 4> L = {randomLevel(3), randomLevel(3), randomLevel(2), randomLevel(3)};
+    Hierarchy with, without;
+    ASSERT_GT(with.conflictThreshold(), 0.0);
+    VecN tau_with, tau_without;
+    ASSERT_TRUE(with.solve(data.A, Ainv, data.b, L.data(), 4, tau_with));
+    ASSERT_TRUE(without.solve(data.A, Ainv, data.b, L.data(), 3, tau_without));
+    for (int i = 0; i < 3; ++i) {
+      const TruncatedLdlt& f = with.levelFactor(i);
+      ASSERT_EQ(f.rank(), without.levelFactor(i).rank()) << "a level's decisions do not depend on lower levels";
+      const LevelVector a_with = achieved(L[i], tau_with), a_without = achieved(L[i], tau_without);
+      // Relative to the terms that cancel in J A^-1 (tau - b), as above.
+      const double scale =
+          std::max(1.0, (L[i].J * Ainv).cwiseAbs().maxCoeff() * (tau_with - data.b).cwiseAbs().maxCoeff());
+      for (int r = 0; r < f.rank(); ++r)
+        worst = std::max(worst, std::abs(a_with[f.perm(r)] - a_without[f.perm(r)]) / scale);
+      kept += f.rank();
+      dropped += with.report(i).lost_rank;
+    }
+  }
+  EXPECT_LT(worst, 1e-12) << "kept rows' accelerations with and without the lowest level (relative)";
+  EXPECT_GT(dropped, 0) << "random rows in 8 DoF come within the conflict angle of higher levels";
+  std::printf("rows kept %d, dropped %d; largest relative change of a kept row %.2e\n", kept, dropped, worst);
+}
+
+TEST_F(HierarchyTest, ConflictTestDropsARowWithinItsAngleOfAHigherLevel) {
+  // Level 2's row is cos(a) r0 + sin(a) e with r0 level 1's row (unit) and e a unit vector
+  // orthogonal to it: the squared sine of its angle to level 1 is sin^2(a) exactly. Two rows
+  // of level 2 at a small angle to each other but far from level 1 are kept: the test measures
+  // what the higher levels hold, not a level's own conditioning.
+  state();
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Matrix<double, 1, kNv> r0, e, e2;
+  for (int c = 0; c < kNv; ++c) {
+    r0[c] = n(rng);
+    e[c] = n(rng);
+    e2[c] = n(rng);
+  }
+  r0.normalize();
+  e -= e.dot(r0) * r0;
+  e.normalize();
+  e2 -= e2.dot(r0) * r0 + e2.dot(e) * e;
+  e2.normalize();
+  const double threshold = Hierarchy().conflictThreshold();  // the default, 1e-2
+  EXPECT_EQ(threshold, 1e-2);
+  for (const double s : {0.09, 0.11}) {  // sin^2 = 0.0081 (dropped), 0.0121 (kept)
+    std::array<LevelRows, 2> L;
+    L[0].push(r0, 0.0, 1.0, 1.0);
+    L[1].push(std::sqrt(1.0 - s * s) * r0 + s * e, 0.0, 2.0, 1.0);
+    Hierarchy h;
+    VecN tau;
+    ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 2, tau));
+    EXPECT_EQ(h.report(1).lost_rank, s * s < threshold ? 1 : 0) << "sin " << s;
+    EXPECT_LT(std::abs(achieved(L[0], tau)[0] - 1.0), 1e-9) << "level 1 exact, sin " << s;
+    if (s * s > threshold) {
+      EXPECT_LT(std::abs(achieved(L[1], tau)[0] - 2.0), 1e-6) << "kept row exact";
+    }
+  }
+  std::array<LevelRows, 2> L;
+  L[0].push(r0, 0.0, 1.0, 1.0);
+  L[1].push(e, 0.0, 2.0, 1.0);
+  L[1].push(std::sqrt(1.0 - 1e-4) * e + 1e-2 * e2, 0.0, 3.0, 1.0);  // 0.57 deg from the row above it
+  Hierarchy h;
+  VecN tau;
+  ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 2, tau));
+  EXPECT_EQ(h.report(1).lost_rank, 0);
+  const LevelVector a = achieved(L[1], tau);
+  EXPECT_LT(std::abs(a[0] - 2.0), 1e-6);
+  EXPECT_LT(std::abs(a[1] - 3.0), 1e-6);
 }
 
 TEST_F(HierarchyTest, RankThresholdDropsNearlyDependentRows) {
@@ -170,7 +250,7 @@ TEST_F(HierarchyTest, RankThresholdDropsNearlyDependentRows) {
   for (double eps : {1e-6, 1e-2}) {
     L[1].clear();
     L[1].push(L[0].J.row(0) + eps * extra, 0.0, 1.0, 1.0);
-    Hierarchy h(1e-8);
+    Hierarchy h(1e-8, IntermediateValue::kPaper, 0.0);  // the threshold alone
     VecN tau;
     ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 2, tau));
     EXPECT_EQ(h.report(1).lost_rank, eps < 1e-4 ? 1 : 0) << "eps " << eps;

@@ -195,6 +195,14 @@ TEST_F(ConfigErrors, AgentTbgOrderBelowFive) {
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/tbg_order", "an integer from 5 to 15");
 }
 
+TEST_F(ConfigErrors, AgentConflictThresholdOutsideZeroToOne) {
+  for (const double bad : {1.0, -0.01}) {
+    const fs::path f = agent([bad](json& a) { a["controller"]["conflict_threshold"] = bad; });
+    expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/conflict_threshold",
+                "a number in [0, 1)");
+  }
+}
+
 TEST_F(ConfigErrors, AgentTbgOrderAboveFifteen) {
   const fs::path f = agent([](json& a) { a["controller"]["tbg_order"] = 20; });
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/tbg_order", "an integer from 5 to 15");
@@ -454,6 +462,29 @@ TEST_F(ConfigErrors, ScenarioSpeedLimitsAreMeasuredAndJudgedWhenAsked) {
   const Outcome p = run(SIM_WORLD_EXE, "--scenario " + g.string() + " --out " + (dir_ / "out" / "d").string());
   EXPECT_EQ(p.status, 0) << p.out;
   EXPECT_LT(readJson(dir_ / "out" / "d" / "result.json")["max_speed_ratio"].get<double>(), 1.0);
+}
+
+TEST_F(ConfigErrors, ScenarioExp2KeepsToItsPathSpeedWithTheConflictTest) {
+  // Exp. 2 as shipped (conflict_threshold 0.01): when the wrist's obstacle row enters, the
+  // position level's direction along it is dropped, not driven through the 2-4 mm lever of arm
+  // joint 5. The fastest motion is then the base's own path (the TBG's peak speed, 1.26x the
+  // wheels' 10 rad/s measured), with no saturated step. Without the test (0) the run still
+  // passes its acceptance but base yaw and arm joint 1 spin up (22.7x measured).
+  const fs::path f = scenario("exp2", [](json&) {});
+  const Outcome o = run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out" / "with").string());
+  EXPECT_EQ(o.status, 0) << o.out;
+  const json with = readJson(dir_ / "out" / "with" / "result.json");
+  EXPECT_LT(with["max_speed_ratio"].get<double>(), 1.5) << with.dump(2);
+  EXPECT_EQ(with["max_speed_coordinate"].get<std::string>().rfind("wheel_", 0), 0u) << with.dump(2);
+  EXPECT_EQ(with["saturation_steps"].get<int>(), 0);
+  EXPECT_GT(with["min_obstacle_distance_m"].get<double>(), 0.0);
+
+  const fs::path g = scenario("exp2", [](json& sc) { sc["controller"]["conflict_threshold"] = 0.0; });
+  const Outcome p = run(SIM_WORLD_EXE, "--scenario " + g.string() + " --out " + (dir_ / "out" / "without").string());
+  EXPECT_EQ(p.status, 0) << p.out;
+  const json without = readJson(dir_ / "out" / "without" / "result.json");
+  EXPECT_GT(without["max_speed_ratio"].get<double>(), 10.0) << without.dump(2);
+  EXPECT_GT(without["saturation_steps"].get<int>(), 0);
 }
 
 TEST_F(ConfigErrors, ScenarioSpeedLimitsNotABoolean) {

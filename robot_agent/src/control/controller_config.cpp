@@ -112,6 +112,10 @@ ControllerConfig readControllerConfig(JsonObject& json) {
   }
   if (json.has("tbg_order")) r.tbg_order = json.integer("tbg_order", 5, TimeBaseGenerator::kMaxOrder);
   if (json.has("rank_threshold")) r.rank_threshold = json.positive("rank_threshold");
+  if (json.has("conflict_threshold")) {
+    r.conflict_threshold = json.number("conflict_threshold");
+    if (!(r.conflict_threshold >= 0.0 && r.conflict_threshold < 1.0)) json.fail("conflict_threshold", "a number in [0, 1)", json.peek("conflict_threshold"));
+  }
   if (json.has("new_goal_integrals"))
     r.keep_integrals_on_new_goal = json.choice("new_goal_integrals", {"keep", "reset"}) == "keep";
   if (json.has("intermediate_value"))

@@ -6,38 +6,74 @@
 
 namespace rhid {
 
-void TruncatedLdlt::compute(const LevelMatrix& M, double threshold) {
+void TruncatedLdlt::compute(const LevelMatrix& M, double threshold, const LevelMatrix* projected,
+                            const LevelMatrix* free, double conflict) {
   const int m = static_cast<int>(M.rows());
   input(m).topLeftCorner(m, m).triangularView<Eigen::Lower>() = M.triangularView<Eigen::Lower>();
-  factor(threshold);
+  if (projected && free) {
+    inputProjected().topLeftCorner(m, m).triangularView<Eigen::Lower>() = projected->triangularView<Eigen::Lower>();
+    inputFree().topLeftCorner(m, m).triangularView<Eigen::Lower>() = free->triangularView<Eigen::Lower>();
+  }
+  factor(threshold, conflict);
 }
 
-void TruncatedLdlt::factor(double threshold) {
+namespace {
+
+// Symmetric swap of rows and columns k < p of a lower triangle: the rows of L already formed
+// (columns < k), the two pivots, and the trailing entries of columns k and p.
+void swapLower(TruncatedLdlt::Storage& W, int m, int k, int p) {
+  for (int j = 0; j < k; ++j) std::swap(W(k, j), W(p, j));
+  std::swap(W(k, k), W(p, p));
+  for (int i = k + 1; i < p; ++i) std::swap(W(i, k), W(p, i));
+  for (int i = p + 1; i < m; ++i) std::swap(W(i, k), W(i, p));
+}
+
+// One elimination step on pivot k: W_ij -= W_ik W_jk / d on the trailing lower triangle, then
+// column k of L = W_ik / d.
+void eliminate(TruncatedLdlt::Storage& W, int m, int k) {
+  const double inv_d = 1.0 / W(k, k);
+  for (int j = k + 1; j < m; ++j) {
+    const double l_j = W(j, k) * inv_d;
+    for (int i = j; i < m; ++i) W(i, j) -= W(i, k) * l_j;
+  }
+  for (int i = k + 1; i < m; ++i) W(i, k) *= inv_d;
+}
+
+}  // namespace
+
+void TruncatedLdlt::factor(double threshold, double conflict) {
   for (int k = 0; k < m_; ++k) perm_[k] = k;
   rank_ = 0;
+  const bool with_conflict = has_conflict_ && conflict > 0.0;
+  // A pivot may be kept when it is above the threshold and, with the conflict pair given, the
+  // projected pivot in the same place is above `conflict` times the free one (see the header).
+  const auto keepable = [&](int i) { return W_(i, i) > threshold && (!with_conflict || K_(i, i) > conflict * F_(i, i)); };
   for (int k = 0; k < m_; ++k) {
-    // The largest pivot; of pivots equal to within kPivotTie (relative), the first row.
-    double largest = W_(k, k);
-    for (int i = k + 1; i < m_; ++i) largest = std::max(largest, W_(i, i));
-    int p = k;
-    while (W_(p, p) < largest - kPivotTie * std::abs(largest)) ++p;
-    if (!(W_(p, p) > threshold)) break;
+    // Of the keepable pivots the largest; of those equal to it within kPivotTie (relative), the
+    // first row.
+    int p = -1;
+    double largest = 0.0;
+    for (int i = k; i < m_; ++i)
+      if (keepable(i) && (p < 0 || W_(i, i) > largest)) {
+        largest = W_(i, i);
+        p = i;
+      }
+    if (p < 0) break;
+    p = k;
+    while (!keepable(p) || W_(p, p) < largest - kPivotTie * std::abs(largest)) ++p;
     if (p != k) {
-      // Symmetric swap of rows and columns k < p, on the lower triangle: the rows of L already
-      // formed (columns < k), the two pivots, and the trailing entries of columns k and p.
-      for (int j = 0; j < k; ++j) std::swap(W_(k, j), W_(p, j));
-      std::swap(W_(k, k), W_(p, p));
-      for (int i = k + 1; i < p; ++i) std::swap(W_(i, k), W_(p, i));
-      for (int i = p + 1; i < m_; ++i) std::swap(W_(i, k), W_(i, p));
+      swapLower(W_, m_, k, p);
+      if (with_conflict) {
+        swapLower(K_, m_, k, p);
+        swapLower(F_, m_, k, p);
+      }
       std::swap(perm_[k], perm_[p]);
     }
-    // W_ij -= W_ik W_jk / d on the trailing lower triangle, then column k of L = W_ik / d.
-    const double inv_d = 1.0 / W_(k, k);
-    for (int j = k + 1; j < m_; ++j) {
-      const double l_j = W_(j, k) * inv_d;
-      for (int i = j; i < m_; ++i) W_(i, j) -= W_(i, k) * l_j;
+    eliminate(W_, m_, k);
+    if (with_conflict) {  // F_kk >= K_kk > 0 here
+      eliminate(K_, m_, k);
+      eliminate(F_, m_, k);
     }
-    for (int i = k + 1; i < m_; ++i) W_(i, k) *= inv_d;
     rank_ = k + 1;
   }
 }
@@ -94,6 +130,13 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
   const VecN Ainv_b = Ainv.lazyProduct(b);
   VecN Ainv_tau = VecN::Zero();
   S_[0] = Ainv;  // S_0 = A^-1 N_0
+  // For the conflict test: the Euclidean projector P = I - U U^T off the rows the levels so far
+  // kept (U an orthonormal basis of them), and how many there are.
+  MatN P = MatN::Identity();
+  int n_kept = 0;
+  int last_tested = -1;  // the lowest level the conflict test applies to
+  for (int i = 0; i < count; ++i)
+    if (levels[i].conflict_test && levels[i].m > 0) last_tested = i;
   bool S_is_Ainv = true;  // S_i = A^-1 until a level keeps a pivot; while it is, Qbar_i = Q_i
   for (int i = 0; i < count; ++i) {
     const LevelRows& L = levels[i];
@@ -157,6 +200,35 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       const VecN ABt_c = A.lazyProduct(Bt.col(c));
       for (int a = c; a < m; ++a) M(a, c) = Bt.col(a).dot(ABt_c);
     }
+    // The conflict test (hierarchy.hpp, "Rank"), below the first level that kept a row: the
+    // Gram matrices of the rows with the higher levels' kept rows projected out, K = J P J^T
+    // (P = P^T = P^2), and of the rows as they are, F = J J^T. Unit rows read P and I.
+    const bool test_conflict = n_kept > 0 && conflict_threshold_ > 0.0 && L.conflict_test;
+    TruncatedLdlt::Storage* K = nullptr;
+    TruncatedLdlt::Storage* F = nullptr;
+    if (test_conflict) {
+      K = &ldlt.inputProjected();
+      F = &ldlt.inputFree();
+      for (int c = 0; c < m; ++c) {
+        if (unit[c] >= 0) {
+          for (int a = c; a < m; ++a) {
+            if (unit[a] >= 0) {
+              (*K)(a, c) = sign[a] * sign[c] * P(unit[a], unit[c]);
+              (*F)(a, c) = unit[a] == unit[c] ? 1.0 : 0.0;
+            } else {
+              (*K)(a, c) = sign[c] * P.col(unit[c]).dot(Jt.col(a));
+              (*F)(a, c) = sign[c] * Jt(unit[c], a);
+            }
+          }
+          continue;
+        }
+        const VecN PJ_c = P.lazyProduct(Jt.col(c));
+        for (int a = c; a < m; ++a) {
+          (*K)(a, c) = PJ_c.dot(Jt.col(a));
+          (*F)(a, c) = Jt.col(c).dot(Jt.col(a));
+        }
+      }
+    }
 
     if (pass == Pass::kBlend && L.blend) {
       // Intermediate values (61)/(69) for the rows not fully active.
@@ -165,17 +237,24 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
         if (L.f[kj] >= 1.0) continue;
         double others = 0.0;  // Q_j tau_[\j]
         if (m > 1) {
-          LevelMatrix Ms(m - 1, m - 1);
+          LevelMatrix Ms(m - 1, m - 1), Ks(m - 1, m - 1), Fs(m - 1, m - 1);
           LevelVector rs(m - 1);
           std::array<int, kMaxLevelRows> idx{};
           for (int a = 0, n = 0; a < m; ++a)
             if (a != j) idx[n++] = a;
           for (int a = 0; a < m - 1; ++a) {
             rs[a] = L.u[row[idx[a]]] - qtau[idx[a]] - mu[idx[a]];
-            for (int c = 0; c <= a; ++c) Ms(a, c) = M(idx[a], idx[c]);  // idx ascends: lower to lower
+            for (int c = 0; c <= a; ++c) {
+              Ms(a, c) = M(idx[a], idx[c]);  // idx ascends: lower to lower
+              if (test_conflict) {
+                Ks(a, c) = (*K)(idx[a], idx[c]);
+                Fs(a, c) = (*F)(idx[a], idx[c]);
+              }
+            }
           }
           TruncatedLdlt sub_ldlt;
-          sub_ldlt.compute(Ms, threshold);
+          sub_ldlt.compute(Ms, threshold, test_conflict ? &Ks : nullptr, test_conflict ? &Fs : nullptr,
+                           conflict_threshold_);
           sub_ldlt.solveInPlace(rs);
           VecN v_sub = VecN::Zero();
           for (int a = 0; a < m - 1; ++a) v_sub += Bt.col(idx[a]) * rs[a];
@@ -186,7 +265,7 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       }
     }
 
-    ldlt.factor(threshold);
+    ldlt.factor(threshold, conflict_threshold_);
     const int rank = ldlt.rank();
     // Z = Qbar^T P^T L^-T and w = L^-1 P (u - alpha) on the kept pivots, so that
     // Qbar^T X (u - alpha) = Z D^-1 w and Qbar^T X Qbar = Z D^-1 Z^T.
@@ -202,6 +281,22 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       }
       v += Z.col(k) * (w[k] / ldlt.d(k));
     }
+    if (conflict_threshold_ > 0.0 && i < last_tested)  // a level below will test
+      for (int k = 0; k < rank && n_kept < kNv; ++k) {
+        // P -= x x^T with x the kept row projected and normalized (a unit row: a column of P).
+        const int p = ldlt.perm(k);
+        const VecN& row_k = Jt.col(p);
+        VecN x;
+        if (unit[p] >= 0)
+          x = sign[p] * P.col(unit[p]);
+        else
+          x.noalias() = P.lazyProduct(row_k);
+        const double nx = x.norm();
+        if (!(nx > 1e-12 * std::max(1.0, row_k.norm()))) continue;
+        x /= nx;
+        P.noalias() -= x * x.transpose();
+        ++n_kept;
+      }
     tau_[i].noalias() = A.lazyProduct(v);  // (36) tau_i = Qbar_i^#A (u_i - alpha_i) = A Qbar_i^T X (u_i - alpha_i)
     if (!last) {
       // (13) N_i = N_{i-1} - Qbar^#A Qbar, times A^-1: S_i = S_{i-1} - Qbar^T X Qbar.

@@ -73,7 +73,7 @@ RhidController::RhidController(const Model& model, const RhidControllerConfig& c
     : model_(model),
       config_(config),
       data_(model),
-      hierarchy_(config.rank_threshold, config.intermediate_value),
+      hierarchy_(config.rank_threshold, config.intermediate_value, config.conflict_threshold),
       position_(model, config.position),
       orientation_(model, config.orientation),
       joint_limits_(model, config.joint_limits),

@@ -29,6 +29,24 @@
 // factor P M P^T = L D L^T on the kept pivots, Qbar^T X Qbar = Z D^-1 Z^T, Z = Qbar^T P^T L^-T:
 // the update of S is a sum of symmetric rank-1 terms.
 //
+// Conflict test: a row that is not exactly but *nearly* in the span of the rows higher levels
+// kept passes that threshold, and its exact inverse then asks for huge accelerations (the
+// youBot's case: with the end-effector orientation held and the wrist's obstacle row active,
+// the end effector's motion along that row is left only to the 2-4 mm lever of arm joint 5,
+// and the position level's pivot there falls to 3e-8 of its scale). So a pivot is also
+// dropped when the row, measured in joint space with the Euclidean inner product, is within
+//   sin^2(angle) < conflict_threshold   (default 1e-2: an angle of 5.7 deg)
+// of the span of the higher levels' kept rows, relative to the rows of its own level kept
+// before it (so a level's own conditioning is not a conflict). It is computed as the ratio of
+// the pivots, in the same pivot order, of K = J P J^T (P: the projector off the higher kept
+// rows) and F = J J^T. The metric is the joint space's, not A's: in the A^-1 metric a row that
+// only the heavy base can still serve looks as lost as a singular one (a ratio of 2-5e-2 in
+// Exp. 1's normal operation), while in joint space it is not (Exp. 1 is unchanged up to
+// 3e-2; the youBot's wrist case is below 1e-3). The test applies to levels with
+// conflict_test set (the posture level turns it off: it takes whatever is left) and below the
+// first level that keeps a row. A dropped row is given up: it is not protected from lower
+// levels, while every kept row still is (to rounding, tests/control/test_hierarchy.cpp).
+//
 // Inequality levels (joint limits, obstacles) pass rows with activation f < 1; for those the
 // desired acceleration is an intermediate value, in one of two forms:
 //  - kPaper, (61)/(69): u'_j = f_j u_j + (1 - f_j) Q_j (sum_{k<i} tau_k + tau_[\j]),
@@ -70,14 +88,29 @@ class TruncatedLdlt {
   using Storage = Eigen::Matrix<double, kMaxLevelRows, kMaxLevelRows>;
   static constexpr double kPivotTie = 1e-10;
 
-  void compute(const LevelMatrix& M, double threshold);  // reads M's lower triangle
+  // Reads the lower triangles of M and, if both given, of projected and free (see
+  // inputProjected()).
+  void compute(const LevelMatrix& M, double threshold, const LevelMatrix* projected = nullptr,
+               const LevelMatrix* free = nullptr, double conflict = 0.0);
   // The same on a matrix written in place: fill the lower triangle of input(m)'s top-left
-  // m x m block (the upper triangle is neither read nor kept), then factor(threshold).
+  // m x m block (the upper triangle is neither read nor kept), optionally that of inputFree(),
+  // then factor(threshold, conflict).
   Storage& input(int m) {
     m_ = m;
+    has_conflict_ = false;
     return W_;
   }
-  void factor(double threshold);
+  // The conflict pair (after input()): Gram matrices K of the rows with the higher levels'
+  // rows projected out and F of the rows as they are (K <= F). Both are factored alongside
+  // with W's pivots, and a pivot is kept only when K's pivot in that place is also above
+  // `conflict` times F's: the squared sine of the angle between the new row and what the
+  // higher levels hold, relative to the rows of its own level kept before it.
+  Storage& inputProjected() {
+    has_conflict_ = true;
+    return K_;
+  }
+  Storage& inputFree() { return F_; }
+  void factor(double threshold, double conflict = 0.0);
 
   int rank() const { return rank_; }
   int size() const { return m_; }
@@ -92,9 +125,10 @@ class TruncatedLdlt {
   double l(int i, int k) const { return W_(i, k); }  // i > k
 
  private:
-  Storage W_;
+  Storage W_, K_, F_;
   std::array<int, kMaxLevelRows> perm_{};
   int m_ = 0, rank_ = 0;
+  bool has_conflict_ = false;
 };
 
 struct LevelReport {
@@ -107,8 +141,9 @@ enum class IntermediateValue { kPaper, kFull };
 
 class Hierarchy {
  public:
-  explicit Hierarchy(double rank_threshold = 1e-8, IntermediateValue mode = IntermediateValue::kPaper)
-      : rank_threshold_(rank_threshold), mode_(mode) {}
+  explicit Hierarchy(double rank_threshold = 1e-8, IntermediateValue mode = IntermediateValue::kPaper,
+                     double conflict_threshold = 1e-2)
+      : rank_threshold_(rank_threshold), conflict_threshold_(conflict_threshold), mode_(mode) {}
 
   // Solves levels[0] (highest) .. levels[count-1]. A, A^-1 and b from the controller's model;
   // A^-1 is taken as exactly symmetric (its rows are read as its columns), as the controller's
@@ -123,7 +158,11 @@ class Hierarchy {
   LevelSharp qbarSharp(int level) const;
   MatN nullspace(int level) const { return A_ * S_[level]; }
   const VecN& levelTorque(int level) const { return tau_[level]; }
+  // The factor of the level's Qbar A Qbar^T: which of the rows passed to it were kept
+  // (perm(k) for k < rank(), in the order of the rows with f > 0 the level was given).
+  const TruncatedLdlt& levelFactor(int level) const { return ldlt_[level]; }
   double rankThreshold() const { return rank_threshold_; }
+  double conflictThreshold() const { return conflict_threshold_; }
   IntermediateValue intermediateValue() const { return mode_; }
 
  private:
@@ -135,6 +174,7 @@ class Hierarchy {
   bool solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, const LevelRows* levels, int count, VecN& tau,
                    Pass pass);
   double rank_threshold_;
+  double conflict_threshold_;
   IntermediateValue mode_;
   std::array<LevelReport, kMaxLevels> reports_{};
   std::array<LevelJacobian, kMaxLevels> qbar_;

@@ -27,6 +27,7 @@ struct RhidControllerConfig {
   int tbg_order = 5;
   double dt = 0.001;
   double rank_threshold = 1e-8;
+  double conflict_threshold = 1e-2;
   IntermediateValue intermediate_value = IntermediateValue::kFull;
   // A goal that follows an active goal keeps the position and orientation STC integrators
   // (the perturbation estimate: a held object's weight, model error) instead of resetting them.

@@ -26,6 +26,9 @@ struct LevelRows {
   LevelVector u;
   LevelVector f;
   bool blend = false;  // rows with f < 1 use the intermediate value (61)/(69)
+  // The hierarchy's conflict test applies to the level (hierarchy.hpp, "Rank"); the posture
+  // level, which takes whatever is left, turns it off.
+  bool conflict_test = true;
 
   void clear() {
     m = 0;
@@ -34,6 +37,7 @@ struct LevelRows {
     u.resize(0);
     f.resize(0);
     blend = false;
+    conflict_test = true;
   }
   // Appends one row; returns false (and appends nothing) when the level is full.
   bool push(const Eigen::Matrix<double, 1, kNv>& j, double jdot_qd, double u_row, double f_row) {

@@ -24,6 +24,7 @@ class PostureTask {
   void setReference(const VecN& q_ref) { q_ref_ = q_ref; }
   const VecN& reference() const { return q_ref_; }
   void compute(const TaskContext& ctx, LevelRows& rows) const {
+    rows.conflict_test = false;
     for (int r = 0; r < kNv; ++r) {
       const int i = (r + kNumBaseDof) % kNv;  // arm joints 3..7, then base 0..2
       Eigen::Matrix<double, 1, kNv> row = Eigen::Matrix<double, 1, kNv>::Zero();
