@@ -41,6 +41,21 @@ class HierarchyTest : public ::testing::Test {
     }
     return L;
   }
+  // Three random orthonormal rows (Gram-Schmidt on normal samples).
+  void orthonormalRows(Eigen::Matrix<double, 1, kNv>& r0, Eigen::Matrix<double, 1, kNv>& e,
+                       Eigen::Matrix<double, 1, kNv>& e2) {
+    std::normal_distribution<double> n(0.0, 1.0);
+    for (int c = 0; c < kNv; ++c) {
+      r0[c] = n(rng);
+      e[c] = n(rng);
+      e2[c] = n(rng);
+    }
+    r0.normalize();
+    e -= e.dot(r0) * r0;
+    e.normalize();
+    e2 -= e2.dot(r0) * r0 + e2.dot(e) * e;
+    e2.normalize();
+  }
   // Achieved task acceleration J qdd + Jdot qd with qdd from the ideal model.
   LevelVector achieved(const LevelRows& L, const VecN& tau) {
     const VecN qdd = data.A.llt().solve(tau - data.b);
@@ -167,7 +182,7 @@ TEST_F(HierarchyTest, WithTheConflictTestKeptRowsDoNotFeelLowerLevels) {
   // The same with the conflict test on (the default): a row it drops is given up, and lower
   // levels may move it; every row a level keeps gets the same acceleration whatever is below.
   double worst = 0;
-  int dropped = 0, kept = 0;
+  int dropped = 0, kept = 0, dropped_by_rank = 0;
   for (int k = 0; k < 200; ++k) {
     state();
     std::array<LevelRows, 4> L = {randomLevel(3), randomLevel(3), randomLevel(2), randomLevel(3)};
@@ -176,6 +191,10 @@ TEST_F(HierarchyTest, WithTheConflictTestKeptRowsDoNotFeelLowerLevels) {
     VecN tau_with, tau_without;
     ASSERT_TRUE(with.solve(data.A, Ainv, data.b, L.data(), 4, tau_with));
     ASSERT_TRUE(without.solve(data.A, Ainv, data.b, L.data(), 3, tau_without));
+    Hierarchy rank_only(1e-8, IntermediateValue::kPaper, 0.0);
+    VecN tau_rank_only;
+    ASSERT_TRUE(rank_only.solve(data.A, Ainv, data.b, L.data(), 3, tau_rank_only));
+    for (int i = 0; i < 3; ++i) dropped_by_rank += rank_only.report(i).lost_rank;
     for (int i = 0; i < 3; ++i) {
       const TruncatedLdlt& f = with.levelFactor(i);
       ASSERT_EQ(f.rank(), without.levelFactor(i).rank()) << "a level's decisions do not depend on lower levels";
@@ -190,28 +209,17 @@ TEST_F(HierarchyTest, WithTheConflictTestKeptRowsDoNotFeelLowerLevels) {
     }
   }
   EXPECT_LT(worst, 1e-12) << "kept rows' accelerations with and without the lowest level (relative)";
-  EXPECT_GT(dropped, 0) << "random rows in 8 DoF come within the conflict angle of higher levels";
-  std::printf("rows kept %d, dropped %d; largest relative change of a kept row %.2e\n", kept, dropped, worst);
+  EXPECT_GT(dropped, 3 * dropped_by_rank) << "random rows in 8 DoF come within the conflict angle of higher levels";
+  std::printf("rows kept %d, dropped %d (by the rank threshold alone %d); largest relative change of a kept row %.2e\n",
+              kept, dropped, dropped_by_rank, worst);
 }
 
 TEST_F(HierarchyTest, ConflictTestDropsARowWithinItsAngleOfAHigherLevel) {
   // Level 2's row is cos(a) r0 + sin(a) e with r0 level 1's row (unit) and e a unit vector
-  // orthogonal to it: the squared sine of its angle to level 1 is sin^2(a) exactly. Two rows
-  // of level 2 at a small angle to each other but far from level 1 are kept: the test measures
-  // what the higher levels hold, not a level's own conditioning.
+  // orthogonal to it: the squared sine of its angle to level 1 is sin^2(a) exactly.
   state();
-  std::normal_distribution<double> n(0.0, 1.0);
   Eigen::Matrix<double, 1, kNv> r0, e, e2;
-  for (int c = 0; c < kNv; ++c) {
-    r0[c] = n(rng);
-    e[c] = n(rng);
-    e2[c] = n(rng);
-  }
-  r0.normalize();
-  e -= e.dot(r0) * r0;
-  e.normalize();
-  e2 -= e2.dot(r0) * r0 + e2.dot(e) * e;
-  e2.normalize();
+  orthonormalRows(r0, e, e2);
   const double threshold = Hierarchy().conflictThreshold();  // the default, 1e-2
   EXPECT_EQ(threshold, 1e-2);
   for (const double s : {0.09, 0.11}) {  // sin^2 = 0.0081 (dropped), 0.0121 (kept)
@@ -227,17 +235,51 @@ TEST_F(HierarchyTest, ConflictTestDropsARowWithinItsAngleOfAHigherLevel) {
       EXPECT_LT(std::abs(achieved(L[1], tau)[0] - 2.0), 1e-6) << "kept row exact";
     }
   }
+}
+
+TEST_F(HierarchyTest, ConflictTestJudgesALevelsDirectionsNotItsRows) {
+  // A near-conflict hidden in a combination of rows. Level 2's rows r_a = r0 + 0.05 e (within
+  // sin^2 = 0.0025 of level 1's r0) and r_c = r_a + 0.3 e2 (well away from it) span a direction
+  // that level 1 nearly holds: one of the two is dropped, whichever order the rows come in, and
+  // the kept one does not drive the near-conflict (its solution stays of the size of the
+  // level-1-free one). Then the same with a unit row of sign -1 on joint 3 beside a general row
+  // g = -e3 + r0 + 0.05 e: g + (-e3 row) = r0 + 0.05 e again.
+  state();
+  Eigen::Matrix<double, 1, kNv> r0, e, e2;
+  orthonormalRows(r0, e, e2);
+  const Eigen::Matrix<double, 1, kNv> r_a = r0 + 0.05 * e, r_c = r_a + 0.3 * e2;
+  for (const bool a_first : {true, false}) {
+    std::array<LevelRows, 2> L;
+    L[0].push(r0, 0.0, 0.0, 1.0);
+    if (a_first) L[1].push(r_a, 0.0, 1.0, 1.0);
+    L[1].push(r_c, 0.0, 1.0, 1.0);
+    if (!a_first) L[1].push(r_a, 0.0, 1.0, 1.0);
+    Hierarchy with, without(1e-8, IntermediateValue::kPaper, 0.0);
+    VecN tau_with, tau_without;
+    ASSERT_TRUE(with.solve(data.A, Ainv, data.b, L.data(), 2, tau_with));
+    ASSERT_TRUE(without.solve(data.A, Ainv, data.b, L.data(), 2, tau_without));
+    EXPECT_EQ(with.report(1).lost_rank, 1) << "r_a first " << a_first;
+    EXPECT_EQ(without.report(1).lost_rank, 0);
+    // Without the test both rows are met exactly, which takes the 1/sin = 20x acceleration.
+    const VecN qdd_with = data.A.llt().solve(tau_with - data.b), qdd_without = data.A.llt().solve(tau_without - data.b);
+    EXPECT_GT(qdd_without.norm(), 5.0 * qdd_with.norm()) << "r_a first " << a_first;
+    EXPECT_LT(std::abs(achieved(L[0], tau_with)[0]), 1e-9) << "level 1 exact";
+  }
+  Eigen::Matrix<double, 1, kNv> e3 = Eigen::Matrix<double, 1, kNv>::Zero();
+  e3[3] = 1.0;
   std::array<LevelRows, 2> L;
-  L[0].push(r0, 0.0, 1.0, 1.0);
-  L[1].push(e, 0.0, 2.0, 1.0);
-  L[1].push(std::sqrt(1.0 - 1e-4) * e + 1e-2 * e2, 0.0, 3.0, 1.0);  // 0.57 deg from the row above it
+  L[0].push(r0, 0.0, 0.0, 1.0);
+  L[1].push(-e3, 0.0, 1.0, 1.0);
+  L[1].push(-e3 + r0 + 0.05 * e, 0.0, 1.0, 1.0);
   Hierarchy h;
   VecN tau;
   ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 2, tau));
+  EXPECT_EQ(h.report(1).lost_rank, 1) << "a unit row of sign -1 and a general row";
+  L[1].clear();
+  L[1].push(-e3, 0.0, 1.0, 1.0);
+  L[1].push(-e3 + r0 + 0.5 * e, 0.0, 1.0, 1.0);  // sin^2 = 0.2: both kept
+  ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 2, tau));
   EXPECT_EQ(h.report(1).lost_rank, 0);
-  const LevelVector a = achieved(L[1], tau);
-  EXPECT_LT(std::abs(a[0] - 2.0), 1e-6);
-  EXPECT_LT(std::abs(a[1] - 3.0), 1e-6);
 }
 
 TEST_F(HierarchyTest, RankThresholdDropsNearlyDependentRows) {

@@ -7,12 +7,12 @@
 namespace rhid {
 
 void TruncatedLdlt::compute(const LevelMatrix& M, double threshold, const LevelMatrix* projected,
-                            const LevelMatrix* free, double conflict) {
+                            const double* row_norms, double conflict) {
   const int m = static_cast<int>(M.rows());
   input(m).topLeftCorner(m, m).triangularView<Eigen::Lower>() = M.triangularView<Eigen::Lower>();
-  if (projected && free) {
+  if (projected && row_norms) {
     inputProjected().topLeftCorner(m, m).triangularView<Eigen::Lower>() = projected->triangularView<Eigen::Lower>();
-    inputFree().topLeftCorner(m, m).triangularView<Eigen::Lower>() = free->triangularView<Eigen::Lower>();
+    for (int i = 0; i < m; ++i) rowNorms()[i] = row_norms[i];
   }
   factor(threshold, conflict);
 }
@@ -45,35 +45,34 @@ void TruncatedLdlt::factor(double threshold, double conflict) {
   for (int k = 0; k < m_; ++k) perm_[k] = k;
   rank_ = 0;
   const bool with_conflict = has_conflict_ && conflict > 0.0;
-  // A pivot may be kept when it is above the threshold and, with the conflict pair given, the
-  // projected pivot in the same place is above `conflict` times the free one (see the header).
-  const auto keepable = [&](int i) { return W_(i, i) > threshold && (!with_conflict || K_(i, i) > conflict * F_(i, i)); };
+  // A pivot may be kept when it is above the threshold and, with the conflict test, when the
+  // row's part outside the higher levels' rows and the rows kept before it (K's pivot) is above
+  // `conflict` times the row's squared norm (see the header).
+  const auto keepable = [&](int i) {
+    return W_(i, i) > threshold && (!with_conflict || K_(i, i) > conflict * norms_[perm_[i]]);
+  };
+  // The pivot order: the largest W pivot; with the conflict test, the largest K pivot relative
+  // to its row's norm (the row farthest from what is already held). Of those equal to the
+  // largest within kPivotTie (relative), the first row.
+  const auto score = [&](int i) { return with_conflict ? K_(i, i) / norms_[perm_[i]] : W_(i, i); };
   for (int k = 0; k < m_; ++k) {
-    // Of the keepable pivots the largest; of those equal to it within kPivotTie (relative), the
-    // first row.
     int p = -1;
     double largest = 0.0;
     for (int i = k; i < m_; ++i)
-      if (keepable(i) && (p < 0 || W_(i, i) > largest)) {
-        largest = W_(i, i);
+      if (keepable(i) && (p < 0 || score(i) > largest)) {
+        largest = score(i);
         p = i;
       }
     if (p < 0) break;
     p = k;
-    while (!keepable(p) || W_(p, p) < largest - kPivotTie * std::abs(largest)) ++p;
+    while (!keepable(p) || score(p) < largest - kPivotTie * std::abs(largest)) ++p;
     if (p != k) {
       swapLower(W_, m_, k, p);
-      if (with_conflict) {
-        swapLower(K_, m_, k, p);
-        swapLower(F_, m_, k, p);
-      }
+      if (with_conflict) swapLower(K_, m_, k, p);
       std::swap(perm_[k], perm_[p]);
     }
     eliminate(W_, m_, k);
-    if (with_conflict) {  // F_kk >= K_kk > 0 here
-      eliminate(K_, m_, k);
-      eliminate(F_, m_, k);
-    }
+    if (with_conflict) eliminate(K_, m_, k);  // K_kk > conflict * norm > 0 here
     rank_ = k + 1;
   }
 }
@@ -130,13 +129,18 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
   const VecN Ainv_b = Ainv.lazyProduct(b);
   VecN Ainv_tau = VecN::Zero();
   S_[0] = Ainv;  // S_0 = A^-1 N_0
-  // For the conflict test: the Euclidean projector P = I - U U^T off the rows the levels so far
-  // kept (U an orthonormal basis of them), and how many there are.
-  MatN P = MatN::Identity();
+  // For the conflict test: an orthonormal (Euclidean) basis U of the rows the levels so far
+  // kept, its first n_kept columns, the others 0 (so that fixed-size products can be used);
+  // P = I - U U^T projects off them.
+  MatN U;
+  if (conflict_threshold_ > 0.0) U.setZero();
   int n_kept = 0;
+  // G = U^T J^T for the level's rows (rows n_kept.. are 0).
+  Eigen::Matrix<double, kNv, kMaxLevelRows> G;
   int last_tested = -1;  // the lowest level the conflict test applies to
-  for (int i = 0; i < count; ++i)
-    if (levels[i].conflict_test && levels[i].m > 0) last_tested = i;
+  if (conflict_threshold_ > 0.0)
+    for (int i = 0; i < count; ++i)
+      if (levels[i].conflict_test && levels[i].m > 0) last_tested = i;
   bool S_is_Ainv = true;  // S_i = A^-1 until a level keeps a pivot; while it is, Qbar_i = Q_i
   for (int i = 0; i < count; ++i) {
     const LevelRows& L = levels[i];
@@ -200,34 +204,37 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       const VecN ABt_c = A.lazyProduct(Bt.col(c));
       for (int a = c; a < m; ++a) M(a, c) = Bt.col(a).dot(ABt_c);
     }
-    // The conflict test (hierarchy.hpp, "Rank"), below the first level that kept a row: the
-    // Gram matrices of the rows with the higher levels' kept rows projected out, K = J P J^T
-    // (P = P^T = P^2), and of the rows as they are, F = J J^T. Unit rows read P and I.
+    // The conflict test (hierarchy.hpp, "Conflict test"), below the first level that kept a
+    // row: the Gram matrix of the rows with the higher levels' kept rows projected out,
+    // K = J P J^T = J J^T - G^T G, and the rows' squared norms. Unit rows read U's rows.
     const bool test_conflict = n_kept > 0 && conflict_threshold_ > 0.0 && L.conflict_test;
+    const bool update_basis = conflict_threshold_ > 0.0 && i < last_tested;  // a level below tests
+    if (n_kept > 0 && (test_conflict || update_basis))
+      for (int a = 0; a < m; ++a) {
+        if (unit[a] >= 0)
+          G.col(a) = sign[a] * U.row(unit[a]).transpose();
+        else
+          G.col(a).noalias() = U.transpose().lazyProduct(Jt.col(a));
+      }
     TruncatedLdlt::Storage* K = nullptr;
-    TruncatedLdlt::Storage* F = nullptr;
+    double* norms = nullptr;
     if (test_conflict) {
       K = &ldlt.inputProjected();
-      F = &ldlt.inputFree();
-      for (int c = 0; c < m; ++c) {
-        if (unit[c] >= 0) {
-          for (int a = c; a < m; ++a) {
-            if (unit[a] >= 0) {
-              (*K)(a, c) = sign[a] * sign[c] * P(unit[a], unit[c]);
-              (*F)(a, c) = unit[a] == unit[c] ? 1.0 : 0.0;
-            } else {
-              (*K)(a, c) = sign[c] * P.col(unit[c]).dot(Jt.col(a));
-              (*F)(a, c) = sign[c] * Jt(unit[c], a);
-            }
-          }
-          continue;
-        }
-        const VecN PJ_c = P.lazyProduct(Jt.col(c));
+      norms = ldlt.rowNorms().data();
+      for (int c = 0; c < m; ++c)
         for (int a = c; a < m; ++a) {
-          (*K)(a, c) = PJ_c.dot(Jt.col(a));
-          (*F)(a, c) = Jt.col(c).dot(Jt.col(a));
+          double f;  // J_a J_c^T
+          if (unit[a] >= 0 && unit[c] >= 0)
+            f = unit[a] == unit[c] ? sign[a] * sign[c] : 0.0;
+          else if (unit[c] >= 0)
+            f = sign[c] * Jt(unit[c], a);
+          else if (unit[a] >= 0)
+            f = sign[a] * Jt(unit[a], c);
+          else
+            f = Jt.col(c).dot(Jt.col(a));
+          if (a == c) norms[a] = f;
+          (*K)(a, c) = f - G.col(a).dot(G.col(c));
         }
-      }
     }
 
     if (pass == Pass::kBlend && L.blend) {
@@ -237,7 +244,8 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
         if (L.f[kj] >= 1.0) continue;
         double others = 0.0;  // Q_j tau_[\j]
         if (m > 1) {
-          LevelMatrix Ms(m - 1, m - 1), Ks(m - 1, m - 1), Fs(m - 1, m - 1);
+          LevelMatrix Ms(m - 1, m - 1), Ks(m - 1, m - 1);
+          std::array<double, kMaxLevelRows> norms_s{};
           LevelVector rs(m - 1);
           std::array<int, kMaxLevelRows> idx{};
           for (int a = 0, n = 0; a < m; ++a)
@@ -246,14 +254,13 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
             rs[a] = L.u[row[idx[a]]] - qtau[idx[a]] - mu[idx[a]];
             for (int c = 0; c <= a; ++c) {
               Ms(a, c) = M(idx[a], idx[c]);  // idx ascends: lower to lower
-              if (test_conflict) {
-                Ks(a, c) = (*K)(idx[a], idx[c]);
-                Fs(a, c) = (*F)(idx[a], idx[c]);
-              }
+              if (test_conflict) Ks(a, c) = (*K)(idx[a], idx[c]);
             }
           }
           TruncatedLdlt sub_ldlt;
-          sub_ldlt.compute(Ms, threshold, test_conflict ? &Ks : nullptr, test_conflict ? &Fs : nullptr,
+          if (test_conflict)
+            for (int a = 0; a < m - 1; ++a) norms_s[a] = norms[idx[a]];
+          sub_ldlt.compute(Ms, threshold, test_conflict ? &Ks : nullptr, test_conflict ? norms_s.data() : nullptr,
                            conflict_threshold_);
           sub_ldlt.solveInPlace(rs);
           VecN v_sub = VecN::Zero();
@@ -281,22 +288,26 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       }
       v += Z.col(k) * (w[k] / ldlt.d(k));
     }
-    if (conflict_threshold_ > 0.0 && i < last_tested)  // a level below will test
+    if (update_basis) {
+      // Gram-Schmidt: each kept row, projected off the basis (the higher levels' part through
+      // G, then this level's new columns), normalized, appended. A second pass when the first
+      // removed most of the row (rounding).
+      const int n_before = n_kept;
       for (int k = 0; k < rank && n_kept < kNv; ++k) {
-        // P -= x x^T with x the kept row projected and normalized (a unit row: a column of P).
         const int p = ldlt.perm(k);
-        const VecN& row_k = Jt.col(p);
-        VecN x;
-        if (unit[p] >= 0)
-          x = sign[p] * P.col(unit[p]);
-        else
-          x.noalias() = P.lazyProduct(row_k);
+        const double norm_row = Jt.col(p).norm();
+        VecN x = Jt.col(p);
+        if (n_before > 0) x.noalias() -= U.lazyProduct(G.col(p));  // U's new columns are still 0 in G
+        for (int j = n_before; j < n_kept; ++j) x -= U.col(j).dot(x) * U.col(j);
+        if (x.norm() < 0.5 * norm_row && n_kept > 0) {
+          const VecN y = U.transpose().lazyProduct(x);
+          x.noalias() -= U.lazyProduct(y);
+        }
         const double nx = x.norm();
-        if (!(nx > 1e-12 * std::max(1.0, row_k.norm()))) continue;
-        x /= nx;
-        P.noalias() -= x * x.transpose();
-        ++n_kept;
+        if (!(nx > 1e-12 * std::max(1.0, norm_row))) continue;
+        U.col(n_kept++) = x / nx;
       }
+    }
     tau_[i].noalias() = A.lazyProduct(v);  // (36) tau_i = Qbar_i^#A (u_i - alpha_i) = A Qbar_i^T X (u_i - alpha_i)
     if (!last) {
       // (13) N_i = N_{i-1} - Qbar^#A Qbar, times A^-1: S_i = S_{i-1} - Qbar^T X Qbar.

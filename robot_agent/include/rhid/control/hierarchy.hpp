@@ -33,19 +33,26 @@
 // kept passes that threshold, and its exact inverse then asks for huge accelerations (the
 // youBot's case: with the end-effector orientation held and the wrist's obstacle row active,
 // the end effector's motion along that row is left only to the 2-4 mm lever of arm joint 5,
-// and the position level's pivot there falls to 3e-8 of its scale). So a pivot is also
-// dropped when the row, measured in joint space with the Euclidean inner product, is within
-//   sin^2(angle) < conflict_threshold   (default 1e-2: an angle of 5.7 deg)
-// of the span of the higher levels' kept rows, relative to the rows of its own level kept
-// before it (so a level's own conditioning is not a conflict). It is computed as the ratio of
-// the pivots, in the same pivot order, of K = J P J^T (P: the projector off the higher kept
-// rows) and F = J J^T. The metric is the joint space's, not A's: in the A^-1 metric a row that
-// only the heavy base can still serve looks as lost as a singular one (a ratio of 2-5e-2 in
-// Exp. 1's normal operation), while in joint space it is not (Exp. 1 is unchanged up to
-// 3e-2; the youBot's wrist case is below 1e-3). The test applies to levels with
-// conflict_test set (the posture level turns it off: it takes whatever is left) and below the
-// first level that keeps a row. A dropped row is given up: it is not protected from lower
-// levels, while every kept row still is (to rounding, tests/control/test_hierarchy.cpp).
+// and the position level's pivot there falls to 3e-8 of its scale). So on a tested level the
+// rows are taken one by one, and a row is kept only when, measured in joint space with the
+// Euclidean inner product, its part outside everything already held (the higher levels' kept
+// rows and the rows of its level kept before it) has
+//   squared norm > conflict_threshold * its squared norm   (default 1e-2: sin > 0.1, 5.7 deg)
+// This is K's pivot against the row's norm, K = J P J^T (P: the projector off the higher kept
+// rows, J P J^T = J J^T - (U^T J^T)^T (U^T J^T) with U an orthonormal basis of them), factored
+// beside Qbar A Qbar^T with the same pivots, which are taken in K's order: the row farthest
+// from what is held first. So a near-conflict hidden in a combination of rows is found too
+// (rows r0 + 0.05 e and r0 + 0.05 e + 0.3 e2 under a level holding r0: one is dropped), and a
+// level's own nearly parallel rows count as well (a near-singularity of the task itself). The
+// metric is the joint space's, not A's: in the A^-1 metric a row that only the heavy base can
+// still serve looks as lost as a singular one (a ratio of 2-5e-2 in Exp. 1's normal
+// operation), while in joint space it is not (Exp. 1 is unchanged up to 3e-2; the youBot's
+// wrist case is below 1e-3). The test applies to levels with conflict_test set (the posture
+// level turns it off: it takes whatever is left) and below the first level that keeps a row.
+// A dropped row is given up: it is not protected from lower levels, while every kept row
+// still is (to rounding, tests/control/test_hierarchy.cpp). It is a hard switch, with no
+// hysteresis: near the threshold a kept row's torque is ~1/sin = 10x the free one's, and
+// dropping it is a step in torque (Exp. 2's largest step-to-step change: 2.5 N m).
 //
 // Inequality levels (joint limits, obstacles) pass rows with activation f < 1; for those the
 // desired acceleration is an intermediate value, in one of two forms:
@@ -88,10 +95,10 @@ class TruncatedLdlt {
   using Storage = Eigen::Matrix<double, kMaxLevelRows, kMaxLevelRows>;
   static constexpr double kPivotTie = 1e-10;
 
-  // Reads the lower triangles of M and, if both given, of projected and free (see
-  // inputProjected()).
+  // Reads the lower triangles of M and, if both given, of projected, with the rows' squared
+  // norms (see inputProjected()).
   void compute(const LevelMatrix& M, double threshold, const LevelMatrix* projected = nullptr,
-               const LevelMatrix* free = nullptr, double conflict = 0.0);
+               const double* row_norms = nullptr, double conflict = 0.0);
   // The same on a matrix written in place: fill the lower triangle of input(m)'s top-left
   // m x m block (the upper triangle is neither read nor kept), optionally that of inputFree(),
   // then factor(threshold, conflict).
@@ -100,16 +107,17 @@ class TruncatedLdlt {
     has_conflict_ = false;
     return W_;
   }
-  // The conflict pair (after input()): Gram matrices K of the rows with the higher levels'
-  // rows projected out and F of the rows as they are (K <= F). Both are factored alongside
-  // with W's pivots, and a pivot is kept only when K's pivot in that place is also above
-  // `conflict` times F's: the squared sine of the angle between the new row and what the
-  // higher levels hold, relative to the rows of its own level kept before it.
+  // The conflict test's input (after input()): the Gram matrix K of the rows with the higher
+  // levels' rows projected out, and each row's squared norm. K is factored alongside W with the
+  // same pivots, which are then taken in K's order (largest pivot relative to its row's norm
+  // first), and a pivot is kept only when K's is also above `conflict` times its row's squared
+  // norm: the squared sine of the angle between the row and everything already held (the
+  // higher levels' rows and the rows of its level kept before it).
   Storage& inputProjected() {
     has_conflict_ = true;
     return K_;
   }
-  Storage& inputFree() { return F_; }
+  std::array<double, kMaxLevelRows>& rowNorms() { return norms_; }
   void factor(double threshold, double conflict = 0.0);
 
   int rank() const { return rank_; }
@@ -125,7 +133,8 @@ class TruncatedLdlt {
   double l(int i, int k) const { return W_(i, k); }  // i > k
 
  private:
-  Storage W_, K_, F_;
+  Storage W_, K_;
+  std::array<double, kMaxLevelRows> norms_{};
   std::array<int, kMaxLevelRows> perm_{};
   int m_ = 0, rank_ = 0;
   bool has_conflict_ = false;

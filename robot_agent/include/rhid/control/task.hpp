@@ -26,7 +26,7 @@ struct LevelRows {
   LevelVector u;
   LevelVector f;
   bool blend = false;  // rows with f < 1 use the intermediate value (61)/(69)
-  // The hierarchy's conflict test applies to the level (hierarchy.hpp, "Rank"); the posture
+  // The hierarchy's conflict test applies to the level (hierarchy.hpp, "Conflict test"); the posture
   // level, which takes whatever is left, turns it off.
   bool conflict_test = true;
 
