@@ -204,10 +204,10 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       const VecN ABt_c = A.lazyProduct(Bt.col(c));
       for (int a = c; a < m; ++a) M(a, c) = Bt.col(a).dot(ABt_c);
     }
-    // The conflict test (hierarchy.hpp, "Conflict test"), below the first level that kept a
-    // row: the Gram matrix of the rows with the higher levels' kept rows projected out,
-    // K = J P J^T = J J^T - G^T G, and the rows' squared norms. Unit rows read U's rows.
-    const bool test_conflict = n_kept > 0 && conflict_threshold_ > 0.0 && L.conflict_test;
+    // The conflict test (hierarchy.hpp, "Conflict test"): the Gram matrix of the rows with the
+    // higher levels' kept rows projected out, K = J P J^T = J J^T - G^T G (J J^T above the first
+    // level that keeps a row), and the rows' squared norms. Unit rows read U's rows.
+    const bool test_conflict = conflict_threshold_ > 0.0 && L.conflict_test;
     const bool update_basis = conflict_threshold_ > 0.0 && i < last_tested;  // a level below tests
     if (n_kept > 0 && (test_conflict || update_basis))
       for (int a = 0; a < m; ++a) {
@@ -233,7 +233,7 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
           else
             f = Jt.col(c).dot(Jt.col(a));
           if (a == c) norms[a] = f;
-          (*K)(a, c) = f - G.col(a).dot(G.col(c));
+          (*K)(a, c) = n_kept > 0 ? f - G.col(a).dot(G.col(c)) : f;
         }
     }
 

@@ -47,8 +47,9 @@
 // metric is the joint space's, not A's: in the A^-1 metric a row that only the heavy base can
 // still serve looks as lost as a singular one (a ratio of 2-5e-2 in Exp. 1's normal
 // operation), while in joint space it is not (Exp. 1 is unchanged up to 3e-2; the youBot's
-// wrist case is below 1e-3). The test applies to levels with conflict_test set (the posture
-// level turns it off: it takes whatever is left) and below the first level that keeps a row.
+// wrist case is below 1e-3). The test applies to every level with conflict_test set (the
+// posture level turns it off: it takes whatever is left), the first one too, where only its
+// own rows are already held.
 // A dropped row is given up: it is not protected from lower levels, while every kept row
 // still is (to rounding, tests/control/test_hierarchy.cpp). It is a hard switch, with no
 // hysteresis: near the threshold a kept row's torque is ~1/sin = 10x the free one's, and
