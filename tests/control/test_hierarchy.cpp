@@ -237,6 +237,27 @@ TEST_F(HierarchyTest, ConflictTestDropsARowWithinItsAngleOfAHigherLevel) {
   }
 }
 
+TEST_F(HierarchyTest, ConflictTestJudgesALevelsOwnRowsWhateverIsAbove) {
+  // Two rows of one level at sin(a) from each other: the second is dropped below the threshold
+  // and kept above it, the same when the level is the first with rows and when an unrelated
+  // row (orthogonal to both) is held above it.
+  state();
+  Eigen::Matrix<double, 1, kNv> r, e, other;
+  orthonormalRows(r, e, other);
+  const double threshold = Hierarchy().conflictThreshold();
+  for (const bool held_above : {false, true})
+    for (const double s : {0.09, 0.11}) {
+      std::array<LevelRows, 2> L;
+      if (held_above) L[0].push(other, 0.0, 0.0, 1.0);
+      L[1].push(r, 0.0, 1.0, 1.0);
+      L[1].push(std::sqrt(1.0 - s * s) * r + s * e, 0.0, 1.0 + s, 1.0);
+      Hierarchy h;
+      VecN tau;
+      ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 2, tau));
+      EXPECT_EQ(h.report(1).lost_rank, s * s < threshold ? 1 : 0) << "sin " << s << ", row above " << held_above;
+    }
+}
+
 TEST_F(HierarchyTest, ConflictTestJudgesALevelsDirectionsNotItsRows) {
   // A near-conflict hidden in a combination of rows. Level 2's rows r_a = r0 + 0.05 e (within
   // sin^2 = 0.0025 of level 1's r0) and r_c = r_a + 0.3 e2 (well away from it) span a direction
