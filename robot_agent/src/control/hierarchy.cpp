@@ -97,52 +97,78 @@ int unitColumn(const Row& row, double& sign) {
 
 bool Hierarchy::solve(const MatN& A, const MatN& Ainv, const VecN& b, const LevelRows* levels, int count, VecN& tau) {
   count = std::min(count, kMaxLevels);
-  bool partial = false;
-  for (int i = 0; i < count && !partial; ++i)
+  tau.setZero();
+  A_ = A;
+  for (int i = 0; i < count; ++i) cache_[i].have.fill(false);
+  if (!A.allFinite() || !Ainv.allFinite() || !b.allFinite()) {
+    for (int i = 0; i < kMaxLevels; ++i) reports_[i] = LevelReport{};
+    return false;
+  }
+  Ainv_b_.noalias() = Ainv.lazyProduct(b);
+  int first_partial = count;  // the highest level with a row not fully active
+  for (int i = 0; i < count && first_partial == count; ++i)
     if (levels[i].blend)
-      for (int k = 0; k < levels[i].m; ++k) partial = partial || levels[i].f[k] < 1.0;
-  if (mode_ == IntermediateValue::kPaper || !partial) return solveLevels(A, Ainv, b, levels, count, tau, Pass::kBlend);
-  // kFull: solve without the partially active rows, then ask each of them for f u + (1 - f) e''(free).
+      for (int k = 0; k < levels[i].m; ++k)
+        if (levels[i].f[k] < 1.0) first_partial = i;
+  resume_level_ = count;
+  if (mode_ == IntermediateValue::kPaper || first_partial == count)
+    return solveLevels(A, Ainv, b, levels, count, tau, Pass::kBlend, 0);
+  // kFull: solve without the partially active rows, then ask each of them for f u + (1 - f)
+  // e''(free). The levels above the first one with such a row are the same in both passes: the
+  // second pass starts there.
+  resume_level_ = first_partial;
   VecN tau_free;
-  if (!solveLevels(A, Ainv, b, levels, count, tau_free, Pass::kFree)) {
+  if (!solveLevels(A, Ainv, b, levels, count, tau_free, Pass::kFree, 0)) {
     tau.setZero();
     return false;
   }
   qdd_free_minus_.noalias() = Ainv.lazyProduct(tau_free - b);  // J qdd_free = Q tau_free - Q b
-  return solveLevels(A, Ainv, b, levels, count, tau, Pass::kFinal);
+  return solveLevels(A, Ainv, b, levels, count, tau, Pass::kFinal, first_partial);
 }
 
 bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, const LevelRows* levels, int count,
-                            VecN& tau, Pass pass) {
+                            VecN& tau, Pass pass, int start) {
   tau.setZero();
-  A_ = A;
-  if (!A.allFinite() || !Ainv.allFinite() || !b.allFinite()) return false;
-  count = std::min(count, kMaxLevels);
   // One column per row of the level: J_i^T, Q_i^T = (J_i A^-1)^T, Qbar_i^T = (J_i S_{i-1})^T.
   using Columns = Eigen::Matrix<double, kNv, kMaxLevelRows>;
   Columns Jt, Qt, Bt, Z;
   std::array<int, kMaxLevelRows> row{}, unit{};
   std::array<double, kMaxLevelRows> sign{}, mu{}, qtau{}, u{};
-  VecN tau_sum = VecN::Zero();
   // For rows with a single entry +-1 (row u of A^-1 is Q): Q b and Q sum tau_k are entries of
-  // A^-1 b and A^-1 sum tau_k, one product per solve and per level instead of a dot per row.
-  const VecN Ainv_b = Ainv.lazyProduct(b);
+  // A^-1 b (formed once per solve) and A^-1 sum tau_k, one product per level instead of a dot
+  // per row.
+  const VecN& Ainv_b = Ainv_b_;
   VecN Ainv_tau = VecN::Zero();
-  S_[0] = Ainv;  // S_0 = A^-1 N_0
   // For the conflict test: an orthonormal (Euclidean) basis U of the rows the levels so far
   // kept, its first n_kept columns, the others 0 (so that fixed-size products can be used);
   // P = I - U U^T projects off them.
-  MatN U;
-  if (conflict_threshold_ > 0.0) U.setZero();
+  MatN& U = U_;
   int n_kept = 0;
+  VecN tau_sum = VecN::Zero();
+  bool S_is_Ainv = true;  // S_i = A^-1 until a level keeps a pivot; while it is, Qbar_i = Q_i
+  if (start == 0) {
+    S_[0] = Ainv;  // S_0 = A^-1 N_0
+    U.setZero();
+  } else {
+    // Resuming a solve at a level: what the levels above left (the same sums, in the same order).
+    U = U_resume_;
+    n_kept = n_kept_resume_;
+    for (int i = 0; i < start; ++i) {
+      tau_sum += tau_[i];
+      S_is_Ainv = S_is_Ainv && reports_[i].rank == 0;
+    }
+  }
   // G = U^T J^T for the level's rows (rows n_kept.. are 0).
   Eigen::Matrix<double, kNv, kMaxLevelRows> G;
   int last_tested = -1;  // the lowest level the conflict test applies to
   if (conflict_threshold_ > 0.0)
     for (int i = 0; i < count; ++i)
       if (levels[i].conflict_test && levels[i].m > 0) last_tested = i;
-  bool S_is_Ainv = true;  // S_i = A^-1 until a level keeps a pivot; while it is, Qbar_i = Q_i
-  for (int i = 0; i < count; ++i) {
+  for (int i = start; i < count; ++i) {
+    if (i == resume_level_ && pass == Pass::kFree) {
+      U_resume_ = U;
+      n_kept_resume_ = n_kept;
+    }
     const LevelRows& L = levels[i];
     LevelReport& rep = reports_[i];
     rep = LevelReport{};
@@ -162,34 +188,50 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
     }
     double scale = 0.0;
     bool ainv_tau_formed = i == 0;  // tau_sum = 0 before the first level
+    RowCache& rc = cache_[i];
     for (int a = 0; a < m; ++a) {
       const int k = row[a];
-      if (!L.J.row(k).allFinite() || !std::isfinite(L.Jdot_qd[k]) || !std::isfinite(L.u[k]) || !std::isfinite(L.f[k]))
-        return false;
+      if (!rc.have[k]) {
+        // What does not depend on the pass: the row, Q's row, mu (8), the row's scale.
+        if (!L.J.row(k).allFinite() || !std::isfinite(L.Jdot_qd[k]) || !std::isfinite(L.u[k]) ||
+            !std::isfinite(L.f[k]))
+          return false;
+        rc.unit[k] = unitColumn(L.J.row(k), rc.sign[k]);
+        if (rc.unit[k] >= 0) {
+          const int c = rc.unit[k];
+          rc.Qt.col(k) = rc.sign[k] * Ainv.col(c);
+          rc.scale[k] = Ainv(c, c);
+          rc.mu[k] = -rc.sign[k] * Ainv_b[c] + L.Jdot_qd[k];
+        } else {
+          // A^-1 is exactly symmetric, so J A^-1 = (A^-1 J^T)^T: a column operation, which
+          // vectorizes without horizontal sums.
+          rc.Qt.col(k).noalias() = Ainv.lazyProduct(L.J.row(k).transpose());  // Q_i = J_i A^-1
+          rc.scale[k] = rc.Qt.col(k).dot(L.J.row(k).transpose());
+          rc.mu[k] = -rc.Qt.col(k).dot(b) + L.Jdot_qd[k];  // (8)
+        }
+        rc.have[k] = true;
+      }
       Jt.col(a) = L.J.row(k).transpose();
-      unit[a] = unitColumn(L.J.row(k), sign[a]);
-      // A^-1 and S are exactly symmetric (see the S update below), so J A^-1 = (A^-1 J^T)^T and
-      // J S = (S J^T)^T: column operations, which vectorize without horizontal sums.
+      unit[a] = rc.unit[k];
+      sign[a] = rc.sign[k];
+      Qt.col(a) = rc.Qt.col(k);
+      mu[a] = rc.mu[k];
+      scale = std::max(scale, rc.scale[k]);
+      // S is exactly symmetric too (see the S update below): J S = (S J^T)^T.
       if (unit[a] >= 0) {
         const int c = unit[a];
-        Qt.col(a) = sign[a] * Ainv.col(c);
         Bt.col(a) = sign[a] * S.col(c);
         if (!ainv_tau_formed) {
           Ainv_tau.noalias() = Ainv.lazyProduct(tau_sum);
           ainv_tau_formed = true;
         }
-        scale = std::max(scale, Ainv(c, c));
-        mu[a] = -sign[a] * Ainv_b[c] + L.Jdot_qd[k];
         qtau[a] = sign[a] * Ainv_tau[c];
       } else {
-        Qt.col(a).noalias() = Ainv.lazyProduct(Jt.col(a));  // Q_i = J_i A^-1
         if (S_is_Ainv)
           Bt.col(a) = Qt.col(a);
         else
           Bt.col(a).noalias() = S.lazyProduct(Jt.col(a));  // Qbar_i = J_i A^-1 N_{i-1} = J_i S_{i-1}
-        scale = std::max(scale, Qt.col(a).dot(Jt.col(a)));
-        mu[a] = -Qt.col(a).dot(b) + L.Jdot_qd[k];  // (8)
-        qtau[a] = Qt.col(a).dot(tau_sum);          // Q_i sum_{k<i} tau_k
+        qtau[a] = Qt.col(a).dot(tau_sum);  // Q_i sum_{k<i} tau_k
       }
       u[a] = L.u[k];
       if (pass == Pass::kFinal && L.blend && L.f[k] < 1.0) {
@@ -289,23 +331,41 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       v += Z.col(k) * (w[k] / ldlt.d(k));
     }
     if (update_basis) {
-      // Gram-Schmidt: each kept row, projected off the basis (the higher levels' part through
-      // G, then this level's new columns), normalized, appended. A second pass when the first
-      // removed most of the row (rounding).
       const int n_before = n_kept;
-      for (int k = 0; k < rank && n_kept < kNv; ++k) {
-        const int p = ldlt.perm(k);
-        const double norm_row = Jt.col(p).norm();
-        VecN x = Jt.col(p);
-        if (n_before > 0) x.noalias() -= U.lazyProduct(G.col(p));  // U's new columns are still 0 in G
-        for (int j = n_before; j < n_kept; ++j) x -= U.col(j).dot(x) * U.col(j);
-        if (x.norm() < 0.5 * norm_row && n_kept > 0) {
-          const VecN y = U.transpose().lazyProduct(x);
-          x.noalias() -= U.lazyProduct(y);
+      if (test_conflict) {
+        // The kept rows' parts outside the basis, X = P J^T (P = I - U U^T), have the Gram
+        // matrix K, whose factor on the kept pivots, P K P^T = L D L^T, orthogonalizes them:
+        // Y = X P^T L^-T has orthogonal columns (|y_k|^2 = D_k). So y_k = x_p(k) - sum_{j<k}
+        // L_kj y_j, normalized, is appended: a Gram-Schmidt step per kept row without the
+        // projections. (K's kept pivots are >= conflict_threshold |row|^2, so the columns stay
+        // orthogonal to ~eps / conflict_threshold.)
+        Eigen::Matrix<double, kNv, kMaxLevelRows> Y;
+        for (int k = 0; k < rank && n_kept < kNv; ++k) {
+          const int p = ldlt.perm(k);
+          VecN y = Jt.col(p);
+          if (n_before > 0) y.noalias() -= U.lazyProduct(G.col(p));  // U's new columns are still 0 in G
+          for (int j = 0; j < k; ++j) y -= ldlt.conflictL(k, j) * Y.col(j);
+          Y.col(k) = y;
+          U.col(n_kept++) = y / y.norm();
         }
-        const double nx = x.norm();
-        if (!(nx > 1e-12 * std::max(1.0, norm_row))) continue;
-        U.col(n_kept++) = x / nx;
+      } else {
+        // Gram-Schmidt: each kept row, projected off the basis (the higher levels' part through
+        // G, then this level's new columns), normalized, appended. A second pass when the first
+        // removed most of the row (rounding).
+        for (int k = 0; k < rank && n_kept < kNv; ++k) {
+          const int p = ldlt.perm(k);
+          const double norm_row = Jt.col(p).norm();
+          VecN x = Jt.col(p);
+          if (n_before > 0) x.noalias() -= U.lazyProduct(G.col(p));
+          for (int j = n_before; j < n_kept; ++j) x -= U.col(j).dot(x) * U.col(j);
+          if (x.norm() < 0.5 * norm_row && n_kept > 0) {
+            const VecN y = U.transpose().lazyProduct(x);
+            x.noalias() -= U.lazyProduct(y);
+          }
+          const double nx = x.norm();
+          if (!(nx > 1e-12 * std::max(1.0, norm_row))) continue;
+          U.col(n_kept++) = x / nx;
+        }
       }
     }
     tau_[i].noalias() = A.lazyProduct(v);  // (36) tau_i = Qbar_i^#A (u_i - alpha_i) = A Qbar_i^T X (u_i - alpha_i)
@@ -321,7 +381,7 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
         S_next.noalias() -= y * y.transpose();
       }
     }
-    if (pass != Pass::kFree) qbar_[i] = Bt.leftCols(m).transpose();
+    if (pass != Pass::kFree || i < resume_level_) qbar_[i] = Bt.leftCols(m).transpose();
     tau_sum += tau_[i];
     rep.rows = m;
     rep.rank = rank;

@@ -49,7 +49,8 @@
 // operation), while in joint space it is not (Exp. 1 is unchanged up to 3e-2; the youBot's
 // wrist case is below 1e-3). The test applies to every level with conflict_test set (the
 // posture level turns it off: it takes whatever is left), the first one too, where only its
-// own rows are already held.
+// own rows are already held. The basis grows by the kept rows' parts outside it, which K's
+// factor orthogonalizes on the way (a Gram-Schmidt step per kept row from L_K, no projections).
 // A dropped row is given up: it is not protected from lower levels, while every kept row
 // still is (to rounding, tests/control/test_hierarchy.cpp). It is a hard switch, with no
 // hysteresis: near the threshold a kept row's torque is ~1/sin = 10x the free one's, and
@@ -67,8 +68,10 @@
 //    row's acceleration in the hierarchy solved without the rows that are not fully active
 //    (lower levels included). At f = 0 the row asks for what happens anyway, so adding or
 //    removing it changes nothing: activation is continuous. It costs a second solve on steps
-//    where some row has 0 < f < 1. (This is the intermediate value of Mansard et al. 2009,
-//    which (61) abbreviates.)
+//    where some row has 0 < f < 1, from the first level with such a row down (the levels above
+//    are the same in both solves and are kept from the first; each row's Q row, mu and scale
+//    are formed once). (This is the intermediate value of Mansard et al. 2009, which (61)
+//    abbreviates.)
 
 #include <array>
 
@@ -132,6 +135,8 @@ class TruncatedLdlt {
   int perm(int k) const { return perm_[k]; }
   double d(int k) const { return W_(k, k); }
   double l(int i, int k) const { return W_(i, k); }  // i > k
+  // With the conflict test, the factor of K on the same pivots: P K P^T = L_K D_K L_K^T.
+  double conflictL(int i, int k) const { return K_(i, k); }  // i > k
 
  private:
   Storage W_, K_;
@@ -181,8 +186,23 @@ class Hierarchy {
   //  kFree:  only the rows that are fully active (f >= 1 or not an inequality level);
   //  kFinal: every row; rows with f < 1 ask for f u + (1 - f) e''(free) (kFull).
   enum class Pass { kBlend, kFree, kFinal };
+  // Solves levels start.. of a pass; start > 0 resumes the kFinal pass where the kFree pass left
+  // the levels above (resume_level_: the first level with a partially active row).
   bool solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, const LevelRows* levels, int count, VecN& tau,
-                   Pass pass);
+                   Pass pass, int start);
+  // Per level, by row index in its LevelRows: what a row contributes that does not depend on
+  // the pass (its Q row, mu, scale, whether it is a unit row), formed once per solve.
+  struct RowCache {
+    Eigen::Matrix<double, kNv, kMaxLevelRows> Qt;
+    std::array<int, kMaxLevelRows> unit{};
+    std::array<double, kMaxLevelRows> sign{}, mu{}, scale{};
+    std::array<bool, kMaxLevelRows> have{};
+  };
+  std::array<RowCache, kMaxLevels> cache_;
+  VecN Ainv_b_ = VecN::Zero();
+  MatN U_ = MatN::Zero(), U_resume_ = MatN::Zero();  // the conflict test's basis; where kFinal resumes
+  int n_kept_resume_ = 0;
+  int resume_level_ = 0;
   double rank_threshold_;
   double conflict_threshold_;
   IntermediateValue mode_;
