@@ -3,7 +3,9 @@
 // plant so that the states are realistic: the shoulder is inside its joint-limit buffer and an
 // obstacle is inside the end effector's shell, so all four levels (joint limits, obstacles,
 // orientation, position) and the posture level have rows. Prints median and p99 of the step
-// time and the heap allocations per step.
+// time and the heap allocations per step; then the hierarchy alone, replayed on the RHID run's
+// recorded inputs (A, A^-1, b and the levels' rows of every step), each step solved 5 times in
+// a row and the fastest kept (warm caches, as in the loop), with the conflict test on and off.
 //   build/bench/bench_control [steps]
 
 #include <algorithm>
@@ -15,6 +17,7 @@
 #include "counting_allocator.hpp"
 #include "model_plant.hpp"
 #include "rhid/control/controller_config.hpp"
+#include "rhid/control/rhid_controller.hpp"
 
 using namespace rhid;
 
@@ -25,7 +28,16 @@ struct Figures {
   int levels_with_rows;
 };
 
-Figures run(const Model& nominal, const Model& truth, const ControllerConfig& cfg, int steps) {
+// One step's hierarchy inputs.
+struct HierarchyInput {
+  MatN A, Ainv;
+  VecN b;
+  std::array<LevelRows, kMaxLevels> levels;
+  int count = 0;
+};
+
+Figures run(const Model& nominal, const Model& truth, const ControllerConfig& cfg, int steps,
+            std::vector<HierarchyInput>* record = nullptr) {
   auto controller = makeController(nominal, cfg);
   VecN q0;
   q0 << 0, 0, 0, 2.96706, 2.52, -1.3, 0.85, 2.923426;  // shoulder near its buffer (Exp. 4 start)
@@ -53,6 +65,14 @@ Figures run(const Model& nominal, const Model& truth, const ControllerConfig& cf
     const auto t1 = std::chrono::steady_clock::now();
     allocations += test::allocationCount() - a0;
     times.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    if (const auto* r = dynamic_cast<const RhidController*>(controller.get()); r && record) {
+      HierarchyInput& in = record->emplace_back();
+      in.A = r->data().A;
+      in.Ainv = r->inverseInertia();
+      in.b = r->data().b;
+      in.count = out.num_levels;
+      for (int i = 0; i < in.count; ++i) in.levels[i] = r->levelRows()[i];
+    }
     int with_rows = 0;
     for (int i = 0; i < out.num_levels; ++i) with_rows += out.levels[i].rows > 0;
     max_levels = std::max(max_levels, with_rows);
@@ -61,6 +81,27 @@ Figures run(const Model& nominal, const Model& truth, const ControllerConfig& cf
   std::sort(times.begin(), times.end());
   return {times[times.size() / 2], times[static_cast<std::size_t>(0.99 * (times.size() - 1))],
           static_cast<double>(allocations) / steps, max_levels};
+}
+
+// Median over the steps of the fastest of `repeats` back-to-back solves of each step.
+double replayMedian(const std::vector<HierarchyInput>& inputs, const RhidControllerConfig& cfg, double conflict,
+                    int repeats) {
+  Hierarchy h(cfg.rank_threshold, cfg.intermediate_value, conflict);
+  std::vector<double> best;
+  best.reserve(inputs.size());
+  VecN tau;
+  for (const HierarchyInput& in : inputs) {
+    double fastest = 1e30;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      h.solve(in.A, in.Ainv, in.b, in.levels.data(), in.count, tau);
+      const auto t1 = std::chrono::steady_clock::now();
+      fastest = std::min(fastest, std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+    best.push_back(fastest);
+  }
+  std::sort(best.begin(), best.end());
+  return best[best.size() / 2];
 }
 
 }  // namespace
@@ -102,5 +143,14 @@ int main(int argc, char** argv) {
     std::printf("%-16s %12.2f %12.2f %18.2f %8d\n", name, f.median_us, f.p99_us, f.allocations_per_step,
                 f.levels_with_rows);
   }
+  // Recorded in a run of its own: copying the inputs inside the timed run would evict what the
+  // next step finds in cache.
+  std::vector<HierarchyInput> recorded;
+  recorded.reserve(steps);
+  run(nominal, truth, rhid, steps, &recorded);
+  std::printf("hierarchy alone, the rhid run's %zu steps replayed (fastest of 5 solves each): median %.2f us, "
+              "without the conflict test %.2f us\n",
+              recorded.size(), replayMedian(recorded, rhid.rhid, rhid.rhid.conflict_threshold, 5),
+              replayMedian(recorded, rhid.rhid, 0.0, 5));
   return 0;
 }

@@ -60,6 +60,10 @@ class RhidController final : public Controller {
   const Hierarchy& hierarchy() const { return hierarchy_; }
   const RhidControllerConfig& config() const { return config_; }
   const Data& data() const { return data_; }
+  // What the last step passed to the hierarchy (for benchmarks and tests): A^-1 and the levels'
+  // rows, output().num_levels of them, the posture level last.
+  const MatN& inverseInertia() const { return Ainv_; }
+  const LevelRows* levelRows() const { return levels_.data(); }
 
  private:
   void safeTorque(const VecN& q, const VecN& qd);
