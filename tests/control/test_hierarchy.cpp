@@ -1,7 +1,7 @@
 // The hierarchy (11)-(13)/(35)-(36): the projector properties (14)-(19) on random states of
 // the ideal model, decoupled task dynamics (46), no leak from an infeasible lower task to the
-// higher ones, the rank threshold, the conflict test, finite output on bad input, and the
-// truncated LDLT itself. The paper's identities are for levels that keep all their rows; random
+// higher ones, the rank threshold, the conflict test, the full intermediate value (kFull)
+// against two plain solves, finite output on bad input, and the truncated LDLT itself. The paper's identities are for levels that keep all their rows; random
 // rows often come within the conflict test's angle of higher levels' rows (8 DoF, 7-8 rows), so
 // those tests run the hierarchy without it (conflict threshold 0), as the paper writes it.
 
@@ -212,6 +212,75 @@ TEST_F(HierarchyTest, WithTheConflictTestKeptRowsDoNotFeelLowerLevels) {
   EXPECT_GT(dropped, 3 * dropped_by_rank) << "random rows in 8 DoF come within the conflict angle of higher levels";
   std::printf("rows kept %d, dropped %d (by the rank threshold alone %d); largest relative change of a kept row %.2e\n",
               kept, dropped, dropped_by_rank, worst);
+}
+
+TEST_F(HierarchyTest, FullIntermediateValueIsTheFreeSolveThenTheBlendedTargets) {
+  // kFull (the default): a row with 0 < f < 1 asks for f u + (1 - f) e''(free), e''(free) being
+  // its acceleration in the hierarchy solved without such rows. Built here from two plain
+  // solves (no partial rows, so one pass each) and compared with the kFull solve, whose second
+  // pass starts at the first level with a partial row and reuses the first pass above it. The
+  // partial rows sit at the first level, at a middle one, or at two levels, over unit and
+  // general rows, with the conflict test on and off.
+  std::uniform_real_distribution<double> f01(0.05, 0.95);
+  std::normal_distribution<double> n(0.0, 1.0);
+  double worst = 0;
+  int cases = 0, resumed = 0;
+  for (int k = 0; k < 300; ++k) {
+    state();
+    const int where = k % 3;  // partial rows at level 0; at level 1; at levels 1 and 2
+    std::array<LevelRows, 5> L = {randomLevel(1), randomLevel(2), randomLevel(2), randomLevel(2), LevelRows{}};
+    // Level 0 as joint-limit rows (a unit row), levels 0-2 inequality levels.
+    L[0].J.setZero();
+    L[0].J(0, 3 + k % 5) = k % 2 ? 1.0 : -1.0;
+    for (int i = 0; i < 3; ++i) L[i].blend = true;
+    if (where == 0) L[0].f[0] = f01(rng);
+    if (where >= 1) L[1].f[1] = f01(rng);
+    if (where == 2) L[2].f[0] = f01(rng);
+    for (int c = 0; c < kNv; ++c) {  // the posture level: unit rows, no conflict test
+      Eigen::Matrix<double, 1, kNv> row = Eigen::Matrix<double, 1, kNv>::Zero();
+      row[c] = 1.0;
+      L[4].push(row, 0.0, n(rng), 1.0);
+    }
+    L[4].conflict_test = false;
+    for (const double conflict : {1e-2, 0.0}) {
+      Hierarchy full(1e-8, IntermediateValue::kFull, conflict);
+      VecN tau;
+      ASSERT_TRUE(full.solve(data.A, Ainv, data.b, L.data(), 5, tau));
+      // The reference: without the partial rows, then with them as fully active rows.
+      std::array<LevelRows, 5> free, blended;
+      for (int i = 0; i < 5; ++i) {
+        free[i].clear();
+        free[i].conflict_test = blended[i].conflict_test = L[i].conflict_test;
+        for (int r = 0; r < L[i].m; ++r)
+          if (L[i].f[r] >= 1.0) free[i].push(L[i].J.row(r), L[i].Jdot_qd[r], L[i].u[r], 1.0);
+      }
+      Hierarchy plain(1e-8, IntermediateValue::kFull, conflict);
+      VecN tau_free, tau_ref;
+      ASSERT_TRUE(plain.solve(data.A, Ainv, data.b, free.data(), 5, tau_free));
+      const VecN qdd_free_minus = Ainv * (tau_free - data.b);
+      for (int i = 0; i < 5; ++i) {
+        blended[i].clear();
+        blended[i].conflict_test = L[i].conflict_test;
+        for (int r = 0; r < L[i].m; ++r) {
+          const double f = L[i].f[r];
+          const double e_free = L[i].J.row(r).dot(qdd_free_minus) + L[i].Jdot_qd[r];
+          blended[i].push(L[i].J.row(r), L[i].Jdot_qd[r], f >= 1.0 ? L[i].u[r] : f * L[i].u[r] + (1.0 - f) * e_free, 1.0);
+        }
+      }
+      ASSERT_TRUE(plain.solve(data.A, Ainv, data.b, blended.data(), 5, tau_ref));
+      worst = std::max(worst, (tau - tau_ref).cwiseAbs().maxCoeff() / std::max(1.0, tau_ref.cwiseAbs().maxCoeff()));
+      for (int i = 0; i < 5; ++i) {
+        ASSERT_EQ(full.report(i).rank, plain.report(i).rank) << "level " << i << ", case " << k;
+        ASSERT_EQ(full.qbar(i).rows(), L[i].m);
+      }
+      ++cases;
+      resumed += where >= 1;
+    }
+  }
+  EXPECT_LT(worst, 1e-12) << "kFull against the two plain solves (relative)";
+  EXPECT_GT(resumed, 0);
+  std::printf("%d cases (%d with the first partial row below level 0); largest relative difference %.2e\n", cases,
+              resumed, worst);
 }
 
 TEST_F(HierarchyTest, ConflictTestDropsARowWithinItsAngleOfAHigherLevel) {
