@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <random>
 
 #include "random_state.hpp"
@@ -327,6 +328,50 @@ TEST_F(HierarchyTest, ConflictTestJudgesALevelsOwnRowsWhateverIsAbove) {
     }
 }
 
+TEST_F(HierarchyTest, ConflictTestDecidesNearASmallThreshold) {
+  // conflict_threshold may be any value in [0, 1). At 1e-8: a level holds r0; the next keeps two
+  // rows each at sin^2 = 3e-8 from r0; a probe row on the level below sits at sin^2 = c (1 +-
+  // 1e-3) from what those hold. The decision must match the one computed in long double from
+  // the rounded rows. (Growing the basis from K's factor, orthogonal only to ~eps / c, got a
+  // third of these wrong; so at small thresholds the basis is grown by projections.)
+  using LD = long double;
+  using Row = Eigen::Matrix<double, 1, kNv>;
+  const double c = 1e-8;
+  std::normal_distribution<double> n(0.0, 1.0);
+  int wrong = 0, cases = 0;
+  for (int t = 0; t < 400; ++t) {
+    Eigen::Matrix<LD, kNv, 4> E;
+    for (int i = 0; i < kNv * 4; ++i) E.data()[i] = n(rng);
+    const Eigen::Matrix<LD, kNv, kNv> Q = Eigen::HouseholderQR<Eigen::Matrix<LD, kNv, 4>>(E).householderQ();
+    const Row r0 = Q.col(0).cast<double>().transpose();
+    const Row r1 = (std::sqrt(1 - 3e-8L) * Q.col(0) + std::sqrt(3e-8L) * Q.col(1)).cast<double>().transpose();
+    const Row r1b = (std::sqrt(1 - 3e-8L) * Q.col(0) + std::sqrt(3e-8L) * Q.col(2)).cast<double>().transpose();
+    const LD s2 = c * (1 + (t % 2 ? 1e-3L : -1e-3L));
+    const Eigen::Matrix<LD, kNv, 1> h = 0.6L * Q.col(0) + 0.64L * Q.col(1) + 0.48L * Q.col(2);
+    const Row r2 = (std::sqrt(1 - s2) * h + std::sqrt(s2) * Q.col(3)).cast<double>().transpose();
+    // The exact part of the rounded probe outside span(rounded r0, r1, r1b).
+    Eigen::Matrix<LD, kNv, 3> H;
+    H << r0.transpose().cast<LD>(), r1.transpose().cast<LD>(), r1b.transpose().cast<LD>();
+    const Eigen::Matrix<LD, kNv, kNv> Qh = Eigen::HouseholderQR<Eigen::Matrix<LD, kNv, 3>>(H).householderQ();
+    const Eigen::Matrix<LD, kNv, 1> x = r2.transpose().cast<LD>();
+    LD inside = 0;
+    for (int j = 0; j < 3; ++j) inside += Qh.col(j).dot(x) * Qh.col(j).dot(x);
+    const bool keep = (x.squaredNorm() - inside) / x.squaredNorm() > c;
+    std::array<LevelRows, 3> L;
+    L[0].push(r0, 0, 1, 1);
+    L[1].push(r1, 0, 1, 1);
+    L[1].push(r1b, 0, 1, 1);
+    L[2].push(r2, 0, 1, 1);
+    Hierarchy h3(1e-14, IntermediateValue::kPaper, c);
+    VecN tau;
+    ASSERT_TRUE(h3.solve(MatN::Identity(), MatN::Identity(), VecN::Zero(), L.data(), 3, tau));
+    ASSERT_EQ(h3.report(1).rank, 2);
+    wrong += (h3.report(2).rank == 1) != keep;
+    ++cases;
+  }
+  EXPECT_EQ(wrong, 0) << "of " << cases << " probes at sin^2 = c (1 +- 1e-3), c = 1e-8";
+}
+
 TEST_F(HierarchyTest, ConflictTestJudgesALevelsDirectionsNotItsRows) {
   // A near-conflict hidden in a combination of rows. Level 2's rows r_a = r0 + 0.05 e (within
   // sin^2 = 0.0025 of level 1's r0) and r_c = r_a + 0.3 e2 (well away from it) span a direction
@@ -402,6 +447,23 @@ TEST_F(HierarchyTest, NonFiniteInputGivesZeroAndFalse) {
   MatN A_bad = data.A;
   A_bad(2, 3) = INFINITY;
   EXPECT_FALSE(h.solve(A_bad, Ainv, data.b, L.data(), 1, tau));
+  EXPECT_EQ(tau, VecN::Zero());
+  // The full intermediate value solves twice, the second time from the first level with a
+  // partial row down: a NaN activation above it, or a NaN in a row only the second solve
+  // takes, is still refused.
+  Hierarchy full(1e-8, IntermediateValue::kFull);
+  std::array<LevelRows, 2> B = {randomLevel(2), randomLevel(2)};
+  B[0].blend = B[1].blend = true;
+  B[1].f[1] = 0.5;
+  tau.setConstant(7.0);
+  ASSERT_TRUE(full.solve(data.A, Ainv, data.b, B.data(), 2, tau));
+  B[0].f[0] = std::nan("");
+  EXPECT_FALSE(full.solve(data.A, Ainv, data.b, B.data(), 2, tau)) << "NaN activation above the partial row";
+  EXPECT_EQ(tau, VecN::Zero());
+  B[0].f[0] = 1.0;
+  B[1].u[1] = std::nan("");
+  tau.setConstant(7.0);
+  EXPECT_FALSE(full.solve(data.A, Ainv, data.b, B.data(), 2, tau)) << "NaN in the partial row";
   EXPECT_EQ(tau, VecN::Zero());
 }
 

@@ -19,6 +19,9 @@ void TruncatedLdlt::compute(const LevelMatrix& M, double threshold, const LevelM
 
 namespace {
 
+// The smallest conflict threshold for which the basis grows from K's factor (see solveLevels).
+constexpr double kFactorBasisMinConflict = 1e-3;
+
 // Symmetric swap of rows and columns k < p of a lower triangle: the rows of L already formed
 // (columns < k), the two pivots, and the trailing entries of columns k and p.
 void swapLower(TruncatedLdlt::Storage& W, int m, int k, int p) {
@@ -109,7 +112,7 @@ bool Hierarchy::solve(const MatN& A, const MatN& Ainv, const VecN& b, const Leve
   for (int i = 0; i < count && first_partial == count; ++i)
     if (levels[i].blend)
       for (int k = 0; k < levels[i].m; ++k)
-        if (levels[i].f[k] < 1.0) first_partial = i;
+        if (!(levels[i].f[k] >= 1.0)) first_partial = i;  // NaN too: the kFree pass leaves it out
   resume_level_ = count;
   if (mode_ == IntermediateValue::kPaper || first_partial == count)
     return solveLevels(A, Ainv, b, levels, count, tau, Pass::kBlend, 0);
@@ -332,13 +335,15 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
     }
     if (update_basis) {
       const int n_before = n_kept;
-      if (test_conflict) {
+      if (test_conflict && conflict_threshold_ >= kFactorBasisMinConflict) {
         // The kept rows' parts outside the basis, X = P J^T (P = I - U U^T), have the Gram
         // matrix K, whose factor on the kept pivots, P K P^T = L D L^T, orthogonalizes them:
         // Y = X P^T L^-T has orthogonal columns (|y_k|^2 = D_k). So y_k = x_p(k) - sum_{j<k}
         // L_kj y_j, normalized, is appended: a Gram-Schmidt step per kept row without the
         // projections. (K's kept pivots are >= conflict_threshold |row|^2, so the columns stay
-        // orthogonal to ~eps / conflict_threshold.)
+        // orthogonal to ~eps / conflict_threshold, and lower levels' K entries move by about
+        // eps / conflict_threshold^2 relative: 1e-14 and ~1e-12 at the default 1e-2, measured.
+        // Below kFactorBasisMinConflict the projections below are used.)
         Eigen::Matrix<double, kNv, kMaxLevelRows> Y;
         for (int k = 0; k < rank && n_kept < kNv; ++k) {
           const int p = ldlt.perm(k);
