@@ -50,7 +50,8 @@
 // wrist case is below 1e-3). The test applies to every level with conflict_test set (the
 // posture level turns it off: it takes whatever is left), the first one too, where only its
 // own rows are already held. The basis grows by the kept rows' parts outside it, which K's
-// factor orthogonalizes on the way (a Gram-Schmidt step per kept row from L_K, no projections).
+// factor orthogonalizes on the way (a Gram-Schmidt step per kept row from L_K, no projections;
+// at thresholds below 1e-3, where that is orthogonal only to ~eps / threshold, by projections).
 // A dropped row is given up: it is not protected from lower levels, while every kept row
 // still is (to rounding, tests/control/test_hierarchy.cpp). It is a hard switch, with no
 // hysteresis: near the threshold a kept row's torque is ~1/sin = 10x the free one's, and
