@@ -61,7 +61,7 @@ class RhidController final : public Controller {
   const RhidControllerConfig& config() const { return config_; }
   const Data& data() const { return data_; }
   // What the last step passed to the hierarchy (for benchmarks and tests): A^-1 and the levels'
-  // rows, output().num_levels of them, the posture level last.
+  // rows, as many as the ControlOutput::num_levels step() returned, the posture level last.
   const MatN& inverseInertia() const { return Ainv_; }
   const LevelRows* levelRows() const { return levels_.data(); }
 
