@@ -40,7 +40,8 @@ idlc_generate(TARGET rhid_idl_cyclone FILES ${RHID_IDL} DEFAULT_EXTENSIBILITY fi
 
 add_library(rhid_dds_cyclone STATIC src/cyclone_participant.cpp ${RHID_DDS_GEN_DIR}/cyclone_convert.cpp)
 target_include_directories(rhid_dds_cyclone PRIVATE src)
-target_link_libraries(rhid_dds_cyclone PUBLIC rhid_dds_messages PRIVATE rhid_idl_cyclone CycloneDDS::ddsc spdlog::spdlog)
+target_link_libraries(rhid_dds_cyclone PUBLIC rhid_dds_messages PRIVATE rhid_idl_cyclone CycloneDDS::ddsc spdlog::spdlog
+                                               rhid_common ${CMAKE_DL_LIBS})
 rhid_target_defaults(rhid_dds_cyclone)
 
 # --- Fast DDS: fastddsgen, no -typeobject (Cyclone 0.10 rejects Fast 2.9's type information)
@@ -61,7 +62,8 @@ target_compile_options(rhid_idl_fast PRIVATE -w)
 
 add_library(rhid_dds_fast STATIC src/fast_participant.cpp ${RHID_DDS_GEN_DIR}/fast_convert.cpp)
 target_include_directories(rhid_dds_fast PRIVATE src)
-target_link_libraries(rhid_dds_fast PUBLIC rhid_dds_messages PRIVATE rhid_idl_fast fastrtps fastcdr spdlog::spdlog)
+target_link_libraries(rhid_dds_fast PUBLIC rhid_dds_messages PRIVATE rhid_idl_fast fastrtps fastcdr spdlog::spdlog rhid_common
+                                            ${CMAKE_DL_LIBS})
 rhid_target_defaults(rhid_dds_fast)
 
 # --- the shipped loopback configs, compiled in as the default of both backends

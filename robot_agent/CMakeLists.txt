@@ -40,7 +40,7 @@ rhid_target_defaults(rhid_model)
 find_package(spdlog REQUIRED)
 add_library(rhid_process STATIC src/process/process.cpp)
 target_include_directories(rhid_process PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(rhid_process PUBLIC CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+target_link_libraries(rhid_process PUBLIC CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json PRIVATE ${CMAKE_DL_LIBS})
 rhid_target_defaults(rhid_process)
 
 # The agent process.

@@ -6,7 +6,7 @@ add_library(rhid_sim STATIC
   src/world.cpp
   src/robot_builder.cpp)
 target_include_directories(rhid_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(rhid_sim PUBLIC rhid_model_lib PRIVATE PkgConfig::BULLET64 PkgConfig::URDFDOM)
+target_link_libraries(rhid_sim PUBLIC rhid_model_lib PRIVATE PkgConfig::BULLET64 PkgConfig::URDFDOM ${CMAKE_DL_LIBS})
 rhid_target_defaults(rhid_sim)
 
 # Single-process experiments (controller + plant) and the sim_world executable.

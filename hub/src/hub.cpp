@@ -5,11 +5,15 @@
 // agents (status and liveliness) and records their telemetry into the run folder.
 //   hub --config HUB.json --domain N --dds cyclone|fast --out DIR [--ready-fd FD]
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <set>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
@@ -179,9 +183,37 @@ int main(int argc, char** argv) {
     last_poses.reserve(cfg.world.robots.size());
     frame_poses.reserve(cfg.world.robots.size());
     std::vector<msg::MocapFrame> batch;
+    // What every frame looks up, formed once, so that the loop does not allocate: the robots'
+    // body names, and the frame's bodies sorted by name (then by position in the frame, the last
+    // of equal names winning).
+    std::vector<std::pair<std::string, std::string>> robot_bodies;  // base, end effector
+    for (const auto& r : cfg.world.robots) robot_bodies.emplace_back(sim::robotBaseBody(r), sim::robotEndEffectorBody(r));
+    struct NamedBody {
+      std::string_view name;
+      std::size_t index;
+      const msg::RigidBody* body;
+    };
+    std::vector<NamedBody> by_name;
+    by_name.reserve(static_cast<std::size_t>(msg::kMaxBodies));
+    const auto body = [&](std::string_view name) -> const msg::RigidBody* {
+      const auto it = std::upper_bound(by_name.begin(), by_name.end(), name,
+                                       [](std::string_view n, const NamedBody& b) { return n < b.name; });
+      return it != by_name.begin() && std::prev(it)->name == name ? std::prev(it)->body : nullptr;
+    };
+    std::vector<msg::AgentStatus> alive;
+    std::vector<int> alive_ids;
+    alive.reserve(64);
+    alive_ids.reserve(64);
+    long monitor_passes = 0;
     auto last_monitor = Clock::now();
     auto last_write = Clock::now();
+    // Heap allocations of the loop once warm: after 24 frames and a pass of the agents' monitor,
+    // which meets each robot's first status (counted when the tests preload the probe).
+    constexpr std::uint64_t kAllocationWarmupFrames = 24;
+    process::LoopAllocations loop_allocations;
     while (!finished && !process::stopRequested()) {
+      if (frames_done >= kAllocationWarmupFrames && monitor_passes > 0)
+        loop_allocations.begin(static_cast<long>(frames_done));
       mocap.waitForData(20ms);
       batch.clear();
       mocap.take(batch);
@@ -210,22 +242,25 @@ int main(int argc, char** argv) {
           continue;
         }
         last_frame_number = f.frame_number;
-        std::map<std::string, const msg::RigidBody*> by_name;
-        for (const auto& b : f.bodies) by_name[std::string(b.name.view())] = &b;
+        by_name.clear();
+        for (std::size_t i = 0; i < f.bodies.size(); ++i) by_name.push_back({f.bodies[i].name.view(), i, &f.bodies[i]});
+        std::sort(by_name.begin(), by_name.end(), [](const NamedBody& a, const NamedBody& b) {
+          return a.name != b.name ? a.name < b.name : a.index < b.index;
+        });
         const double dt = last_stamp >= 0 ? (f.stamp_ns - last_stamp) * 1e-9 : 0.0;
         // Robots.
         frame_poses.clear();
-        for (const auto& r : cfg.world.robots) {
+        for (std::size_t k = 0; k < cfg.world.robots.size(); ++k) {
           msg::RobotPose rp{};
-          rp.robot_id = r.id;
+          rp.robot_id = cfg.world.robots[k].id;
           rp.frame_number = f.frame_number;
           rp.stamp_ns = f.stamp_ns;
-          if (auto it = by_name.find(sim::robotBaseBody(r)); it != by_name.end() && it->second->tracking_valid) {
-            rp.base = it->second->pose;
+          if (const msg::RigidBody* b = body(robot_bodies[k].first); b && b->tracking_valid) {
+            rp.base = b->pose;
             rp.base_valid = true;
           }
-          if (auto it = by_name.find(sim::robotEndEffectorBody(r)); it != by_name.end() && it->second->tracking_valid) {
-            rp.end_effector = it->second->pose;
+          if (const msg::RigidBody* b = body(robot_bodies[k].second); b && b->tracking_valid) {
+            rp.end_effector = b->pose;
             rp.end_effector_valid = true;
           }
           frame_poses.push_back(rp);
@@ -237,10 +272,10 @@ int main(int argc, char** argv) {
         set.obstacles.clear();
         for (const auto& [name, i] : obstacle_index) {
           if (cfg.excluded.count(name)) continue;
-          auto it = by_name.find(name);
-          if (it == by_name.end() || !it->second->tracking_valid) continue;
+          const msg::RigidBody* tracked = body(name);
+          if (!tracked || !tracked->tracking_valid) continue;
           const sim::ScenarioObstacle& ob = cfg.world.obstacles[i];
-          const Pose pose = fromMsg(it->second->pose);
+          const Pose pose = fromMsg(tracked->pose);
           if (dt > 0) {
             const Vec3 v = (pose.p - last_pos[i]) / dt;
             velocity[i] = cfg.velocity_smoothing * v + (1 - cfg.velocity_smoothing) * velocity[i];
@@ -262,9 +297,9 @@ int main(int argc, char** argv) {
         // Bins: ids after the world obstacles'; a solid box of the outer size from the floor up.
         for (std::size_t i = 0; cfg.bins_as_obstacles && i < cfg.world.bins.size(); ++i) {
           const sim::WorldBin& b = cfg.world.bins[i];
-          auto it = by_name.find(b.name);
-          if (it == by_name.end() || !it->second->tracking_valid) continue;
-          Pose pose = fromMsg(it->second->pose);
+          const msg::RigidBody* tracked = body(b.name);
+          if (!tracked || !tracked->tracking_valid) continue;
+          Pose pose = fromMsg(tracked->pose);
           pose.p += pose.R * Vec3(0.0, 0.0, 0.5 * b.height);
           msg::Obstacle o{};
           o.id = static_cast<int>(1 + cfg.world.obstacles.size() + i);
@@ -274,23 +309,24 @@ int main(int argc, char** argv) {
           set.obstacles.push_back(o);
         }
         if (cfg.robots_as_obstacles) {
-          for (const auto& r : cfg.world.robots) {
+          for (std::size_t k = 0; k < cfg.world.robots.size(); ++k) {
+            const auto& r = cfg.world.robots[k];
             // Ids 1000 * robot id + 1 (base), + 2 (gripper): an agent skips its own robot's.
-            if (auto it = by_name.find(sim::robotBaseBody(r)); it != by_name.end()) {
+            if (const msg::RigidBody* base = body(robot_bodies[k].first)) {
               msg::Obstacle o{};
               o.id = 1000 * r.id + 1;
               o.shape = msg::ObstacleShape::Cylinder;
-              Pose pose = fromMsg(it->second->pose);
+              Pose pose = fromMsg(base->pose);
               pose.p.z() += 0.1;
               o.pose = toMsg(pose);
               o.size = {cfg.robot_base_radius, 0.2, 0.0};
               set.obstacles.push_back(o);
             }
-            if (auto it = by_name.find(sim::robotEndEffectorBody(r)); cfg.grippers_as_obstacles && it != by_name.end()) {
+            if (const msg::RigidBody* gripper = body(robot_bodies[k].second); cfg.grippers_as_obstacles && gripper) {
               msg::Obstacle o{};
               o.id = 1000 * r.id + 2;
               o.shape = msg::ObstacleShape::Sphere;
-              o.pose = it->second->pose;
+              o.pose = gripper->pose;
               o.size = {cfg.robot_gripper_radius, 0.0, 0.0};
               set.obstacles.push_back(o);
             }
@@ -306,9 +342,9 @@ int main(int argc, char** argv) {
           if (fs.fixed) {
             tf.pose = toMsg(*fs.fixed);
             tf.valid = true;
-          } else if (auto it = by_name.find(fs.body); it != by_name.end()) {
-            tf.pose = it->second->pose;
-            tf.valid = it->second->tracking_valid;
+          } else if (const msg::RigidBody* b = body(fs.body)) {
+            tf.pose = b->pose;
+            tf.valid = b->tracking_valid;
           }
           frames.write(tf);
         }
@@ -346,19 +382,20 @@ int main(int argc, char** argv) {
       // Monitor the agents and watch for the end of the run.
       if (Clock::now() - last_monitor > 200ms) {
         last_monitor = Clock::now();
-        std::vector<msg::AgentStatus> alive;
+        ++monitor_passes;
+        alive.clear();
         statuses.readAlive(alive);
-        std::set<int> alive_ids;
+        alive_ids.clear();
         for (const auto& s : alive) {
-          alive_ids.insert(s.robot_id);
+          alive_ids.push_back(s.robot_id);
           auto it = last_status.find(s.robot_id);
           if (it == last_status.end() || it->second.state_index != s.state_index)
             log->info("robot {}: state {} ({}), |e_p| {:.4f} m, |e_o| {:.4f}", s.robot_id, s.state_index,
-                      std::string(s.state_name.view()), s.position_error, s.orientation_error);
+                      s.state_name.view(), s.position_error, s.orientation_error);
           last_status[s.robot_id] = s;
         }
         for (const auto& [id, s] : last_status)
-          if (!alive_ids.count(id) && !gone.count(id)) {
+          if (std::find(alive_ids.begin(), alive_ids.end(), id) == alive_ids.end() && !gone.count(id)) {
             gone.insert(id);
             log->error("robot_agent of robot {} is gone (its status lost liveliness)", id);
           }
@@ -383,9 +420,11 @@ int main(int argc, char** argv) {
         break;
       }
     }
+    loop_allocations.end(static_cast<long>(frames_done));
     nlohmann::json result{{"passed", !process::stopRequested() && !sim_gone},
                           {"mocap_frames", frames_done},
                           {"lockstep_rewrites", rewrites},
+                          {"loop_heap_allocations", loop_allocations.json()},
                           {"agents_gone", std::vector<int>(gone.begin(), gone.end())}};
     for (auto& [id, f] : telemetry_files) f.flush();
     process::writeResult(opt, "hub", result);

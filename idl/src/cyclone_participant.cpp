@@ -1,4 +1,5 @@
 // Cyclone DDS backend (C API): participant, topics, writers and readers.
+#include <algorithm>
 #include <array>
 #include <map>
 #include <memory>
@@ -11,6 +12,7 @@
 #include "backend.hpp"
 #include "cyclone_types.hpp"
 #include "log.hpp"
+#include "rhid/common/alloc_probe.hpp"
 #include "rhid/dds/participant.hpp"
 
 namespace rhid::dds::cyclone {
@@ -206,20 +208,33 @@ class CycloneWriter final : public detail::WriterImpl {
 
   bool write(const void* message) override {
     std::lock_guard lock(m_);
-    const dds_return_t rc = dds_write(writer_, buffer_->fromNeutral(message));
+    const void* sample = buffer_->fromNeutral(message);
+    dds_return_t rc;
+    {
+      alloc_probe::InVendor vendor;
+      rc = dds_write(writer_, sample);
+    }
     events_.countWrite(rc == DDS_RETCODE_OK);
     return rc == DDS_RETCODE_OK;
   }
   bool dispose(const void* message) override {
     std::lock_guard lock(m_);
-    return dds_dispose(writer_, buffer_->fromNeutral(message)) == DDS_RETCODE_OK;
+    const void* sample = buffer_->fromNeutral(message);
+    alloc_probe::InVendor vendor;
+    return dds_dispose(writer_, sample) == DDS_RETCODE_OK;
   }
   bool unregister(const void* message) override {
     std::lock_guard lock(m_);
-    return dds_unregister_instance(writer_, buffer_->fromNeutral(message)) == DDS_RETCODE_OK;
+    const void* sample = buffer_->fromNeutral(message);
+    alloc_probe::InVendor vendor;
+    return dds_unregister_instance(writer_, sample) == DDS_RETCODE_OK;
   }
-  bool assertLiveliness() override { return dds_assert_liveliness(writer_) == DDS_RETCODE_OK; }
+  bool assertLiveliness() override {
+    alloc_probe::InVendor vendor;
+    return dds_assert_liveliness(writer_) == DDS_RETCODE_OK;
+  }
   bool waitForAcknowledgments(Duration timeout) override {
+    alloc_probe::InVendor vendor;
     return dds_wait_for_acks(writer_, toDds(timeout)) == DDS_RETCODE_OK;
   }
 
@@ -280,7 +295,11 @@ class CycloneReader final : public detail::ReaderImpl {
       std::array<void*, kBatch> samples{};
       std::array<dds_sample_info_t, kBatch> infos{};
       const std::size_t want = std::min(kBatch, max - count);
-      const dds_return_t n = dds_take(reader_, samples.data(), infos.data(), want, static_cast<uint32_t>(want));
+      dds_return_t n;
+      {
+        alloc_probe::InVendor vendor;
+        n = dds_take(reader_, samples.data(), infos.data(), want, static_cast<uint32_t>(want));
+      }
       if (n < 0) {
         detail::log()->warn("cyclone: take on '{}' failed: {}", topic_.name, retcode(n));
         break;
@@ -291,7 +310,10 @@ class CycloneReader final : public detail::ReaderImpl {
         sink.done(sink.ctx);
         ++count;
       }
-      if (n > 0) dds_return_loan(reader_, samples.data(), n);
+      if (n > 0) {
+        alloc_probe::InVendor vendor;
+        dds_return_loan(reader_, samples.data(), n);
+      }
       if (static_cast<std::size_t>(n) < want) break;
     }
     events_.countTaken(count);
@@ -299,27 +321,43 @@ class CycloneReader final : public detail::ReaderImpl {
   }
 
   std::size_t readAlive(detail::SampleSink sink, std::size_t max) override {
+    std::lock_guard lock(read_m_);
     const std::size_t want = std::min(max, max_held_);
-    std::vector<void*> samples(want, nullptr);
-    std::vector<dds_sample_info_t> infos(want);
-    const dds_return_t n = dds_read_mask(reader_, samples.data(), infos.data(), want, static_cast<uint32_t>(want),
-                                         DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
+    // Kept between calls (a monitor reads every few hundred ms): sized once, to the largest read.
+    if (read_samples_.size() < want) {
+      read_samples_.resize(want);
+      read_infos_.resize(want);
+    }
+    std::fill_n(read_samples_.begin(), want, nullptr);  // null: Cyclone lends the samples
+    void** samples = read_samples_.data();
+    dds_return_t n;
+    {
+      alloc_probe::InVendor vendor;
+      n = dds_read_mask(reader_, samples, read_infos_.data(), want, static_cast<uint32_t>(want),
+                        DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE);
+    }
     if (n < 0) {
       detail::log()->warn("cyclone: read on '{}' failed: {}", topic_.name, retcode(n));
       return 0;
     }
     std::size_t count = 0;
     for (dds_return_t i = 0; i < n; ++i) {
-      if (!infos[i].valid_data) continue;
+      if (!read_infos_[i].valid_data) continue;
       support_.toNeutral(samples[i], sink.slot(sink.ctx));
       sink.done(sink.ctx);
       ++count;
     }
-    if (n > 0) dds_return_loan(reader_, samples.data(), n);
+    if (n > 0) {
+      alloc_probe::InVendor vendor;
+      dds_return_loan(reader_, samples, n);
+    }
     return count;
   }
 
-  bool waitForData(Duration timeout) override { return dds_waitset_wait(waitset_, nullptr, 0, toDds(timeout)) > 0; }
+  bool waitForData(Duration timeout) override {
+    alloc_probe::InVendor vendor;
+    return dds_waitset_wait(waitset_, nullptr, 0, toDds(timeout)) > 0;
+  }
 
  private:
   std::shared_ptr<CycloneParticipant> participant_;
@@ -327,6 +365,9 @@ class CycloneReader final : public detail::ReaderImpl {
   dds_entity_t reader_ = 0;
   dds_entity_t waitset_ = 0;
   std::size_t max_held_ = 0;
+  std::mutex read_m_;
+  std::vector<void*> read_samples_;  // readAlive's
+  std::vector<dds_sample_info_t> read_infos_;
 };
 
 std::unique_ptr<detail::WriterImpl> CycloneParticipant::createWriter(TypeId type, const TopicSpec& topic) {

@@ -24,6 +24,7 @@
 #include "backend.hpp"
 #include "fast_types.hpp"
 #include "log.hpp"
+#include "rhid/common/alloc_probe.hpp"
 #include "rhid/dds/participant.hpp"
 
 namespace rhid::dds::fast {
@@ -224,20 +225,33 @@ class FastWriter final : public detail::WriterImpl, private fdds::DataWriterList
 
   bool write(const void* message) override {
     std::lock_guard lock(m_);
-    const bool ok = writer_->write(buffer_->fromNeutral(message));
+    void* sample = buffer_->fromNeutral(message);
+    bool ok;
+    {
+      alloc_probe::InVendor vendor;
+      ok = writer_->write(sample);
+    }
     events_.countWrite(ok);
     return ok;
   }
   bool dispose(const void* message) override {
     std::lock_guard lock(m_);
-    return writer_->dispose(buffer_->fromNeutral(message), fdds::HANDLE_NIL) == ReturnCode::RETCODE_OK;
+    void* sample = buffer_->fromNeutral(message);
+    alloc_probe::InVendor vendor;
+    return writer_->dispose(sample, fdds::HANDLE_NIL) == ReturnCode::RETCODE_OK;
   }
   bool unregister(const void* message) override {
     std::lock_guard lock(m_);
-    return writer_->unregister_instance(buffer_->fromNeutral(message), fdds::HANDLE_NIL) == ReturnCode::RETCODE_OK;
+    void* sample = buffer_->fromNeutral(message);
+    alloc_probe::InVendor vendor;
+    return writer_->unregister_instance(sample, fdds::HANDLE_NIL) == ReturnCode::RETCODE_OK;
   }
-  bool assertLiveliness() override { return writer_->assert_liveliness() == ReturnCode::RETCODE_OK; }
+  bool assertLiveliness() override {
+    alloc_probe::InVendor vendor;
+    return writer_->assert_liveliness() == ReturnCode::RETCODE_OK;
+  }
   bool waitForAcknowledgments(Duration timeout) override {
+    alloc_probe::InVendor vendor;
     return writer_->wait_for_acknowledgments(toFast(timeout)) == ReturnCode::RETCODE_OK;
   }
 
@@ -294,7 +308,10 @@ class FastReader final : public detail::ReaderImpl, private fdds::DataReaderList
     return readOrTake(false, sink, max, fdds::ALIVE_INSTANCE_STATE).valid;
   }
 
-  bool waitForData(Duration timeout) override { return reader_->wait_for_unread_message(toFast(timeout)); }
+  bool waitForData(Duration timeout) override {
+    alloc_probe::InVendor vendor;
+    return reader_->wait_for_unread_message(toFast(timeout));
+  }
 
  private:
   struct Batch {
@@ -306,8 +323,12 @@ class FastReader final : public detail::ReaderImpl, private fdds::DataReaderList
     LoanedSamples data;
     fdds::SampleInfoSeq infos;
     const int32_t limit = max >= static_cast<std::size_t>(INT32_MAX) ? fdds::LENGTH_UNLIMITED : static_cast<int32_t>(max);
-    const ReturnCode rc = take ? reader_->take(data, infos, limit, fdds::ANY_SAMPLE_STATE, fdds::ANY_VIEW_STATE, instances)
-                               : reader_->read(data, infos, limit, fdds::ANY_SAMPLE_STATE, fdds::ANY_VIEW_STATE, instances);
+    ReturnCode rc;
+    {
+      alloc_probe::InVendor vendor;
+      rc = take ? reader_->take(data, infos, limit, fdds::ANY_SAMPLE_STATE, fdds::ANY_VIEW_STATE, instances)
+                : reader_->read(data, infos, limit, fdds::ANY_SAMPLE_STATE, fdds::ANY_VIEW_STATE, instances);
+    }
     Batch b;
     if (rc == ReturnCode::RETCODE_NO_DATA) return b;
     if (rc != ReturnCode::RETCODE_OK) {
@@ -322,7 +343,10 @@ class FastReader final : public detail::ReaderImpl, private fdds::DataReaderList
       sink.done(sink.ctx);
       ++b.valid;
     }
-    reader_->return_loan(data, infos);
+    {
+      alloc_probe::InVendor vendor;
+      reader_->return_loan(data, infos);
+    }
     return b;
   }
 

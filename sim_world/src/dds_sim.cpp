@@ -4,11 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
+#include <algorithm>
 #include <fstream>
 #include <limits>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include "rhid/common/error.hpp"
 #include "rhid/dds/run_mode.hpp"
@@ -43,6 +44,27 @@ struct Captured {
   long publish_step;
   std::int64_t stamp_ns;
   msg::MocapFrame msg;
+};
+
+// A FIFO of captured frames with a fixed capacity, allocated once.
+class InFlight {
+ public:
+  explicit InFlight(std::size_t capacity) : ring_(std::max<std::size_t>(capacity, 1)) {}
+  bool empty() const { return size_ == 0; }
+  const Captured& front() const { return ring_[head_]; }
+  void pop() {
+    head_ = (head_ + 1) % ring_.size();
+    --size_;
+  }
+  void push(Captured&& c) {
+    if (size_ == ring_.size()) throw Error("mocap: more frames in flight than the latency allows (" + std::to_string(size_) + ")");
+    ring_[(head_ + size_) % ring_.size()] = std::move(c);
+    ++size_;
+  }
+
+ private:
+  std::vector<Captured> ring_;
+  std::size_t head_ = 0, size_ = 0;
 };
 
 }  // namespace
@@ -157,7 +179,10 @@ int runDdsSim(DdsSimOptions& opt) {
   const double capture_period_steps = 1.0 / (wf.mocap.rate_hz * dt);
   std::uint64_t next_frame = 1, last_published_frame = 0;
   msg::MocapFrame last_mocap{};  // the newest published, to re-send
-  std::deque<Captured> in_flight;
+  // Frames captured and not yet published, oldest first: a ring sized for the latency, so that
+  // the loop does not allocate (a deque of frames this size allocates a block per frame).
+  // (At most one frame is captured per step, and one per capture period.)
+  InFlight in_flight(static_cast<std::size_t>(std::min<double>(latency_steps, std::ceil(latency_steps / capture_period_steps))) + 2);
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   auto capture = [&](long step) {
@@ -189,7 +214,7 @@ int runDdsSim(DdsSimOptions& opt) {
       b.tracking_valid = true;
       c.msg.bodies.push_back(b);
     }
-    in_flight.push_back(std::move(c));
+    in_flight.push(std::move(c));
   };
 
   // Ground truth, every 10 steps.
@@ -335,11 +360,15 @@ int runDdsSim(DdsSimOptions& opt) {
     command_wait_s += std::chrono::duration<double>(Clock::now() - wait_start).count();
     return !process::stopRequested();
   };
+  // Heap allocations of the loop once warm (counted when the tests preload the probe).
+  constexpr long kAllocationWarmupSteps = 200;
+  process::LoopAllocations loop_allocations;
   for (long k = 0;; ++k) {
     if (process::stopRequested()) {
       stopped = true;
       break;
     }
+    if (k == kAllocationWarmupSteps) loop_allocations.begin(k);
     const double t = k * dt;
     const std::int64_t stamp = static_cast<std::int64_t>(std::llround(t * 1e9));
     // Mocap: publish what is due, capture when due. With the command delay, the agents answer
@@ -355,7 +384,7 @@ int runDdsSim(DdsSimOptions& opt) {
       mocap_writer.write(in_flight.front().msg);
       last_mocap = in_flight.front().msg;
       last_published_frame = in_flight.front().frame;
-      in_flight.pop_front();
+      in_flight.pop();
     }
     // Encoders.
     for (int i = 0; i < nr; ++i) {
@@ -483,6 +512,7 @@ int runDdsSim(DdsSimOptions& opt) {
       last_rtf_step = k;
     }
   }
+  loop_allocations.end(static_cast<long>(world.stepCount()));
   truth.flush();
   // The final SimClock ends the other processes: make sure it is delivered before leaving.
   clock_writer.waitForAcknowledgments(2s);
@@ -500,6 +530,7 @@ int runDdsSim(DdsSimOptions& opt) {
   result["late_commands"] = late_commands;
   result["overruns"] = overruns;
   result["republished_joint_states"] = republished;
+  result["loop_heap_allocations"] = loop_allocations.json(true);
   if (mode == dds::RunMode::Lockstep) {
     result["lockstep_command_delay_steps"] = delay;
     result["lockstep_unanswered_steps"] = skipped_answers;

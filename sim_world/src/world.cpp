@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rhid/common/alloc_probe.hpp"
 #include "rhid/common/error.hpp"
 #include "rhid/model/algorithms.hpp"
 #include "rhid/model/base_kinematics.hpp"
@@ -494,7 +495,12 @@ void World::step() {
       if (finitePose(p)) o->body->setWorldTransform(toBt(p));
     }
   for (auto& r : w.robots) w.applyRobotForces(*r);
-  w.world->stepSimulation(w.config.dt, 0, w.config.dt);
+  {
+    // What Bullet allocates (new pairs' collision algorithms, solver pools growing to a larger
+    // island) is counted apart when the allocation probe is preloaded.
+    alloc_probe::InPhysics physics;
+    w.world->stepSimulation(w.config.dt, 0, w.config.dt);
+  }
   for (auto& r : w.robots) r->mb->forwardKinematics(r->scratch_q, r->scratch_v);
   w.collectContacts();
   w.time = t_next;

@@ -8,12 +8,14 @@
 #include <signal.h>
 
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "loop_allocations.hpp"
 #include "process_harness.hpp"
 #include "read_files.hpp"
 
@@ -70,9 +72,14 @@ struct RunSpec {
   }
 };
 
-Process& launch(ProcessHarness& h, const fs::path& config, const std::string& tag) {
+// With probe, every process runs with the heap-allocation probe preloaded (tools/alloc_probe):
+// their results then count their loops' allocations.
+Process& launch(ProcessHarness& h, const fs::path& config, const std::string& tag, bool probe = false) {
+  std::map<std::string, std::string> env;
+  if (probe) env["LD_PRELOAD"] = RHID_ALLOC_PROBE;
   return h.start({"rhid_launch_" + tag,
-                  {RHID_LAUNCH_EXE, config.string(), "--out", (h.dir() / tag / "out").string(), "--grace", "3"}});
+                  {RHID_LAUNCH_EXE, config.string(), "--out", (h.dir() / tag / "out").string(), "--grace", "3"},
+                  env});
 }
 
 struct Pairing {
@@ -91,10 +98,16 @@ TEST_P(DistributedExp1, ReachesTheGoalAtTfInLockstep) {
   RunSpec run;
   run.sim = run.hub = p.sim_hub;
   run.agent = p.agent;
-  auto& l = launch(h, run.write(h, p.name), p.name);
+  auto& l = launch(h, run.write(h, p.name), p.name, true);
   const auto e = l.waitExit(300s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
   EXPECT_TRUE(e->exited && e->code == 0) << l.diagnostics();
+  const fs::path out = h.dir() / p.name / "out";
+  // The 1 kHz loops (7000 steps, counted from step 200) and the hub's (120 Hz, from a frame
+  // after its first monitor pass) made no heap allocation of their own.
+  expectNoLoopAllocations(out / "sim_world.result.json", p.name, 6000);
+  expectNoLoopAllocations(out / "robot_agent_1.result.json", p.name, 6000);
+  expectNoLoopAllocations(out / "hub.result.json", p.name, 300);
   const json r = readJson(h.dir() / p.name / "out" / "robot_agent_1.result.json");
   ASSERT_TRUE(r.is_object()) << l.diagnostics();
   ASSERT_TRUE(r.contains("final_position_error_m")) << r.dump();

@@ -21,6 +21,7 @@
 
 #include <csignal>
 
+#include "loop_allocations.hpp"
 #include "process_harness.hpp"
 #include "read_files.hpp"
 #include "rhid/launch/process.hpp"
@@ -39,12 +40,19 @@ json readJson(const fs::path& p) { return readJsonOrNull(p); }
 void checkRun(const std::string& config, const std::string& tag) {
   ProcessHarness h;
   const fs::path out = h.dir() / tag;
+  // With the heap-allocation probe preloaded: the processes count their loops' allocations.
   auto& l = h.start({"rhid_launch_" + tag,
                      {RHID_LAUNCH_EXE, (kExp5 / config).string(), "--out", out.string(), "--domain",
-                      std::to_string(h.domain()), "--grace", "3"}});
+                      std::to_string(h.domain()), "--grace", "3"},
+                     {{"LD_PRELOAD", RHID_ALLOC_PROBE}}});
   const auto e = l.waitExit(900s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
   EXPECT_TRUE(e->exited && e->code == 0) << l.diagnostics();
+  // 74 s at 1 kHz, grasps and the hand-over included: no heap allocation of the project's own in
+  // the loops once warm (what Bullet allocates as new contact pairs appear is counted apart).
+  for (const char* p : {"sim_world", "robot_agent_1", "robot_agent_2"})
+    expectNoLoopAllocations(out / (std::string(p) + ".result.json"), tag, 70000);
+  expectNoLoopAllocations(out / "hub.result.json", tag, 8000);
 
   // Every state of both robots.
   const json mission = readJson(fs::path(RHID_SOURCE_DIR) / "configs/missions/pick_and_place.json");

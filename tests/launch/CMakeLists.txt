@@ -20,3 +20,15 @@ foreach(t test_process_harness test_launcher)
                                           RHID_FAKE_PROCESS_EXE="$<TARGET_FILE:rhid_fake_process>")
   add_dependencies(${t} rhid_launch rhid_fake_process)
 endforeach()
+
+# The heap-allocation probe: the "Preloaded" cases with tools/alloc_probe in LD_PRELOAD, the
+# "Absent" ones without it (two ctest entries of one binary).
+add_executable(test_alloc_probe test_alloc_probe.cpp)
+target_link_libraries(test_alloc_probe PRIVATE rhid_process rhid_common GTest::gtest GTest::gtest_main)
+rhid_target_defaults(test_alloc_probe)
+add_dependencies(test_alloc_probe rhid_alloc_probe)
+add_test(NAME AllocProbe.Preloaded COMMAND test_alloc_probe --gtest_filter=Preloaded.*)
+add_test(NAME AllocProbe.Absent COMMAND test_alloc_probe --gtest_filter=Absent.*)
+set_tests_properties(AllocProbe.Preloaded PROPERTIES LABELS "launch" TIMEOUT 60
+                     ENVIRONMENT "LD_PRELOAD=$<TARGET_FILE:rhid_alloc_probe>")
+set_tests_properties(AllocProbe.Absent PROPERTIES LABELS "launch" TIMEOUT 60 ENVIRONMENT_MODIFICATION "LD_PRELOAD=unset:")

@@ -414,8 +414,12 @@ int main(int argc, char** argv) {
     Clock::time_point sim_lapse_start;  // ... since then
     auto last_peer_check = Clock::now();
     auto last_status_write = Clock::now();
+    // Heap allocations of the loop once warm (counted when the tests preload the probe).
+    constexpr long kAllocationWarmupSteps = 200;
+    process::LoopAllocations loop_allocations;
     // The run ends with sim_world's last clock; joint states taken before it are still answered.
     while ((!finished || num_unanswered > 0) && !process::stopRequested()) {
+      if (computed >= kAllocationWarmupSteps) loop_allocations.begin(computed);
       // sim_world gone without ending the run (its clock writer lost liveliness).
       if (Clock::now() - last_peer_check > 100ms) {
         last_peer_check = Clock::now();
@@ -664,6 +668,7 @@ int main(int argc, char** argv) {
         csv << "\n";
       }
     }
+    loop_allocations.end(computed);
     csv.flush();
     status_writer.waitForAcknowledgments(1s);
     bool passed = task->passed();
@@ -674,6 +679,7 @@ int main(int argc, char** argv) {
     result["steps_computed"] = computed;
     result["deadline_misses"] = deadline_misses;
     result["worst_compute_us"] = worst_compute_us;
+    result["loop_heap_allocations"] = loop_allocations.json();
     if (mode == dds::RunMode::Lockstep) {
       result["lockstep_steps_waiting_for_hub"] = waits_for_hub;
       result["lockstep_steps_waiting_for_peers"] = waits_for_peers;

@@ -1,5 +1,7 @@
 #include "rhid/common/process.hpp"
 
+#include "rhid/common/alloc_probe.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -103,6 +105,33 @@ void installStopHandlers() {
 void writeResult(const CommonOptions& o, const std::string& name, const nlohmann::json& result) {
   std::filesystem::create_directories(o.out);
   std::ofstream(std::filesystem::path(o.out) / (name + ".result.json")) << result.dump(2) << "\n";
+}
+
+LoopAllocations::LoopAllocations() : available_(alloc_probe::resolve()) {}
+
+void LoopAllocations::begin(long iteration) {
+  if (armed_ || !available_ || from_ >= 0) return;
+  from_ = iteration;
+  armed_ = true;
+  alloc_probe::arm(true);
+}
+
+void LoopAllocations::end(long iterations) {
+  if (!armed_) return;
+  const alloc_probe::Counts c = alloc_probe::counts();
+  alloc_probe::arm(false);
+  armed_ = false;
+  own_ = c.own;
+  dds_ = c.dds;
+  physics_ = c.physics;
+  iterations_ = iterations - from_;
+}
+
+nlohmann::json LoopAllocations::json(bool with_physics) const {
+  if (!available_) return {{"measured", false}};
+  nlohmann::json j{{"measured", true}, {"from", from_}, {"iterations", iterations_}, {"own", own_}, {"in_dds", dds_}};
+  if (with_physics) j["in_physics"] = physics_;
+  return j;
 }
 
 }  // namespace rhid::process

@@ -53,4 +53,24 @@ int stopExitCode();
 // Writes <out>/<name>.result.json (pretty-printed).
 void writeResult(const CommonOptions& options, const std::string& name, const nlohmann::json& result);
 
+// The heap allocations of a process's loop thread, counted by the allocation probe when it is
+// preloaded (rhid/common/alloc_probe.hpp; the tests do): construct before the loop, begin()
+// once the loop is warm (called every iteration, it arms once), end() after the loop, on the
+// same thread; json() is for the result file.
+class LoopAllocations {
+ public:
+  LoopAllocations();
+  void begin(long iteration);
+  void end(long iterations);
+  // {"measured": false} without the probe; else "from" (the iteration counting began at),
+  // "iterations" (counted), "own" (the project's allocations), "in_dds" (the DDS vendor's) and,
+  // when asked for, "in_physics" (Bullet's).
+  nlohmann::json json(bool with_physics = false) const;
+
+ private:
+  bool available_ = false, armed_ = false;
+  long from_ = -1, iterations_ = 0;
+  unsigned long own_ = 0, dds_ = 0, physics_ = 0;
+};
+
 }  // namespace rhid::process
