@@ -204,15 +204,21 @@ int main(int argc, char** argv) {
     std::vector<int> alive_ids;
     alive.reserve(64);
     alive_ids.reserve(64);
-    long monitor_passes = 0;
     auto last_monitor = Clock::now();
     auto last_write = Clock::now();
-    // Heap allocations of the loop once warm: after 24 frames and a pass of the agents' monitor,
-    // which meets each robot's first status (counted when the tests preload the probe).
+    // Heap allocations of the loop once warm (counted when the tests preload the probe): after
+    // 24 frames and once every robot's first status and first telemetry sample have been met
+    // (each adds an entry to the maps above, and the telemetry opens its file). A robot that
+    // never reports leaves the loop uncounted, which the result says.
     constexpr std::uint64_t kAllocationWarmupFrames = 24;
     process::LoopAllocations loop_allocations;
+    const auto everyRobotMet = [&] {
+      for (const auto& r : cfg.world.robots)
+        if (!last_status.count(r.id) || !telemetry_files.count(r.id)) return false;
+      return true;
+    };
     while (!finished && !process::stopRequested()) {
-      if (frames_done >= kAllocationWarmupFrames && monitor_passes > 0)
+      if (!loop_allocations.begun() && frames_done >= kAllocationWarmupFrames && everyRobotMet())
         loop_allocations.begin(static_cast<long>(frames_done));
       mocap.waitForData(20ms);
       batch.clear();
@@ -382,7 +388,6 @@ int main(int argc, char** argv) {
       // Monitor the agents and watch for the end of the run.
       if (Clock::now() - last_monitor > 200ms) {
         last_monitor = Clock::now();
-        ++monitor_passes;
         alive.clear();
         statuses.readAlive(alive);
         alive_ids.clear();

@@ -289,12 +289,15 @@ class CycloneReader final : public detail::ReaderImpl {
   }
 
   std::size_t take(detail::SampleSink sink, std::size_t max) override {
-    constexpr std::size_t kBatch = 32;
+    std::lock_guard lock(take_m_);
     std::size_t count = 0;
     while (count < max) {
-      std::array<void*, kBatch> samples{};
-      std::array<dds_sample_info_t, kBatch> infos{};
-      const std::size_t want = std::min(kBatch, max - count);
+      // Into the reader's own samples, not Cyclone's loans: nothing to return, and no allocation
+      // for the sequences (their buffers are at the bound).
+      std::array<void*, kTakeBatch> samples;
+      for (std::size_t k = 0; k < kTakeBatch; ++k) samples[k] = taken_->sample(k);
+      std::array<dds_sample_info_t, kTakeBatch> infos{};
+      const std::size_t want = std::min(kTakeBatch, max - count);
       dds_return_t n;
       {
         alloc_probe::InVendor vendor;
@@ -309,10 +312,6 @@ class CycloneReader final : public detail::ReaderImpl {
         support_.toNeutral(samples[i], sink.slot(sink.ctx));
         sink.done(sink.ctx);
         ++count;
-      }
-      if (n > 0) {
-        alloc_probe::InVendor vendor;
-        dds_return_loan(reader_, samples.data(), n);
       }
       if (static_cast<std::size_t>(n) < want) break;
     }
@@ -365,6 +364,9 @@ class CycloneReader final : public detail::ReaderImpl {
   dds_entity_t reader_ = 0;
   dds_entity_t waitset_ = 0;
   std::size_t max_held_ = 0;
+  static constexpr std::size_t kTakeBatch = 32;
+  std::mutex take_m_;
+  std::unique_ptr<ReadSamples> taken_ = support_.makeReadSamples(kTakeBatch);  // take()'s
   std::mutex read_m_;
   std::vector<void*> read_samples_;  // readAlive's
   std::vector<dds_sample_info_t> read_infos_;

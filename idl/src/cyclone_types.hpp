@@ -2,6 +2,7 @@
 // (cyclone_convert.cpp, by tools/rhid_idl_gen.py).
 #pragma once
 
+#include <cstddef>
 #include <memory>
 
 #include <dds/dds.h>
@@ -18,9 +19,18 @@ class SampleBuffer {
   virtual const void* fromNeutral(const void* message) = 0;
 };
 
+// Samples a reader takes into (instead of Cyclone's loans), each sequence with its buffer at its
+// bound: a take then deserializes without allocating.
+class ReadSamples {
+ public:
+  virtual ~ReadSamples() = default;
+  virtual void* sample(std::size_t k) = 0;
+};
+
 struct TypeSupport {
   const dds_topic_descriptor_t* descriptor;
   std::unique_ptr<SampleBuffer> (*makeBuffer)();
+  std::unique_ptr<ReadSamples> (*makeReadSamples)(std::size_t n);
   void (*toNeutral)(const void* sample, void* message);
 };
 

@@ -712,6 +712,22 @@ def struct_ref(s):
     return TypeRef("struct", name=s.name, decl=s)
 
 
+def cy_read_storage(t, dst, path, out, in_sequence=False):
+    """For a read sample: every sequence in t gets a buffer at its bound. Appends
+    (buffer type, buffer name, sequence expression, bound) to out."""
+    if t.kind == "struct":
+        for m in t.decl.members:
+            if m.dims and contains_sequence(m.type):
+                raise SystemExit(f"rhid_idl_gen: {m.name}: an array of sequences is not supported")
+            cy_read_storage(m.type, f"{dst}.{m.name}", path + [m.name], out, in_sequence)
+    elif t.kind == "sequence":
+        if in_sequence:
+            raise SystemExit(f"rhid_idl_gen: {'.'.join(path)}: a sequence inside a sequence is not supported")
+        if contains_sequence(t.elem):
+            raise SystemExit(f"rhid_idl_gen: {'.'.join(path)}: a sequence of types with sequences is not supported")
+        out.append((f"std::array<{c_elem_type(t.elem)}, {t.bound}>", "buf_" + "_".join(path), dst, t.bound))
+
+
 def gen_cyclone(p, idl_rel, c_header):
     topics = [s for s in p.structs.values() if not s.nested]
     out = [
@@ -722,6 +738,7 @@ def gen_cyclone(p, idl_rel, c_header):
         "#include <cstdint>",
         "#include <cstring>",
         "#include <memory>",
+        "#include <vector>",
         "",
         '#include "cyclone_types.hpp"',
         f'#include "{c_header}"',
@@ -763,6 +780,31 @@ def gen_cyclone(p, idl_rel, c_header):
         em = Emitter()
         em.depth = 1
         cy_from(em, struct_ref(s), "in", "out")
+        # Samples a reader takes into: their sequences' buffers at the bound, so that Cyclone
+        # deserializes without allocating (it allocates only for a sequence longer than its
+        # _maximum).
+        storage = []
+        cy_read_storage(struct_ref(s), "samples_[k]", [], storage)
+        out.append(f"class {s.name}ReadSamples final : public ReadSamples {{")
+        out.append(" public:")
+        out.append(f"  explicit {s.name}ReadSamples(std::size_t n) : samples_(n){''.join(f', {b}(n)' for _, b, _, _ in storage)} {{")
+        if storage:
+            out.append("    for (std::size_t k = 0; k < n; ++k) {")
+            for _, b, seq, bound in storage:
+                out.append(f"      {seq}._buffer = {b}[k].data();")
+                out.append(f"      {seq}._maximum = {bound};")
+                out.append(f"      {seq}._length = 0;")
+                out.append(f"      {seq}._release = false;")
+            out.append("    }")
+        out.append("  }")
+        out.append("  void* sample(std::size_t k) override { return &samples_[k]; }")
+        out.append("")
+        out.append(" private:")
+        out.append(f"  std::vector<{cty}> samples_;")
+        for ty, b, _, _ in storage:
+            out.append(f"  std::vector<{ty}> {b};")
+        out.append("};")
+        out.append("")
         out.append(f"void {s.name}ToNeutral(const void* sample, void* message) {{")
         out.append(f"  const auto& in = *static_cast<const {cty}*>(sample);")
         out.append(f"  auto& out = *static_cast<msg::{s.name}*>(message);")
@@ -775,7 +817,8 @@ def gen_cyclone(p, idl_rel, c_header):
     out.append("  static const std::array<TypeSupport, kNumTypes> table = {{")
     for s in topics:
         cty = c_name(s.scope, s.name)
-        out.append(f"      {{&{cty}_desc, [] {{ return std::unique_ptr<SampleBuffer>(new {s.name}Buffer); }}, "
+        out.append(f"      {{&{cty}_desc, [] {{ return std::unique_ptr<SampleBuffer>(new {s.name}Buffer); }},")
+        out.append(f"       [](std::size_t n) {{ return std::unique_ptr<ReadSamples>(new {s.name}ReadSamples(n)); }}, "
                    f"&{s.name}ToNeutral}},")
     out.append("  }};")
     out.append("  return table.at(static_cast<std::size_t>(id));")

@@ -76,7 +76,7 @@ struct RunSpec {
 // their results then count their loops' allocations.
 Process& launch(ProcessHarness& h, const fs::path& config, const std::string& tag, bool probe = false) {
   std::map<std::string, std::string> env;
-  if (probe) env["LD_PRELOAD"] = RHID_ALLOC_PROBE;
+  if (probe) env["LD_PRELOAD"] = preloadWithProbe(RHID_ALLOC_PROBE);
   return h.start({"rhid_launch_" + tag,
                   {RHID_LAUNCH_EXE, config.string(), "--out", (h.dir() / tag / "out").string(), "--grace", "3"},
                   env});

@@ -44,7 +44,7 @@ void checkRun(const std::string& config, const std::string& tag) {
   auto& l = h.start({"rhid_launch_" + tag,
                      {RHID_LAUNCH_EXE, (kExp5 / config).string(), "--out", out.string(), "--domain",
                       std::to_string(h.domain()), "--grace", "3"},
-                     {{"LD_PRELOAD", RHID_ALLOC_PROBE}}});
+                     {{"LD_PRELOAD", preloadWithProbe(RHID_ALLOC_PROBE)}}});
   const auto e = l.waitExit(900s);
   ASSERT_TRUE(e.has_value()) << l.diagnostics();
   EXPECT_TRUE(e->exited && e->code == 0) << l.diagnostics();

@@ -100,6 +100,13 @@ TEST(Preloaded, LoopAllocationsReportsTheArmedIterations) {
   EXPECT_EQ(j.value("in_physics", 99UL), 0U) << j.dump();
 }
 
+TEST(Preloaded, ALoopThatNeverWarmedUpSaysSo) {
+  process::LoopAllocations loop;
+  EXPECT_FALSE(loop.begun());
+  loop.end(3);
+  EXPECT_EQ(loop.json(), (nlohmann::json{{"measured", false}, {"why", "the loop did not get past its warm-up"}}));
+}
+
 TEST(Absent, NothingIsCountedAndTheReportSaysSo) {
   ASSERT_EQ(std::getenv("LD_PRELOAD"), nullptr);
   EXPECT_FALSE(alloc_probe::resolve());
@@ -110,7 +117,7 @@ TEST(Absent, NothingIsCountedAndTheReportSaysSo) {
   loop.begin(0);
   allocate();
   loop.end(5);
-  EXPECT_EQ(loop.json(), (nlohmann::json{{"measured", false}}));
+  EXPECT_EQ(loop.json(), (nlohmann::json{{"measured", false}, {"why", "the allocation probe is not preloaded"}}));
 }
 
 }  // namespace

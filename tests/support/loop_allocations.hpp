@@ -3,6 +3,7 @@
 // LoopAllocations), counted when the test preloaded the allocation probe (tools/alloc_probe).
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -12,6 +13,12 @@
 #include "read_files.hpp"
 
 namespace rhid::test {
+
+// LD_PRELOAD with the allocation probe added in front of what the test's environment has.
+inline std::string preloadWithProbe(const char* probe) {
+  const char* existing = std::getenv("LD_PRELOAD");
+  return existing && *existing ? std::string(probe) + ":" + existing : std::string(probe);
+}
 
 // The loop made no heap allocation of its own once warm, over at least min_iterations (the DDS
 // vendor's and Bullet's are reported, not judged); prints what was counted.

@@ -128,7 +128,8 @@ void LoopAllocations::end(long iterations) {
 }
 
 nlohmann::json LoopAllocations::json(bool with_physics) const {
-  if (!available_) return {{"measured", false}};
+  if (!available_) return {{"measured", false}, {"why", "the allocation probe is not preloaded"}};
+  if (from_ < 0) return {{"measured", false}, {"why", "the loop did not get past its warm-up"}};
   nlohmann::json j{{"measured", true}, {"from", from_}, {"iterations", iterations_}, {"own", own_}, {"in_dds", dds_}};
   if (with_physics) j["in_physics"] = physics_;
   return j;

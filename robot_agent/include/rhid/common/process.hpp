@@ -61,10 +61,12 @@ class LoopAllocations {
  public:
   LoopAllocations();
   void begin(long iteration);
+  bool begun() const { return from_ >= 0; }
   void end(long iterations);
-  // {"measured": false} without the probe; else "from" (the iteration counting began at),
-  // "iterations" (counted), "own" (the project's allocations), "in_dds" (the DDS vendor's) and,
-  // when asked for, "in_physics" (Bullet's).
+  // Without the probe, or when the loop never got past its warm-up: {"measured": false, "why":
+  // ...}. Else "measured": true, "from" (the iteration counting began at), "iterations"
+  // (counted), "own" (the project's allocations), "in_dds" (the DDS vendor's) and, when asked
+  // for, "in_physics" (Bullet's).
   nlohmann::json json(bool with_physics = false) const;
 
  private:
