@@ -444,10 +444,18 @@ TEST_F(HierarchyTest, NonFiniteInputGivesZeroAndFalse) {
   EXPECT_FALSE(h.solve(data.A, Ainv, data.b, L.data(), 1, tau));
   EXPECT_EQ(tau, VecN::Zero());
   L[0] = randomLevel(3);
+  ASSERT_TRUE(h.solve(data.A, Ainv, data.b, L.data(), 1, tau));
+  ASSERT_EQ(h.report(0).rows, 3);
   MatN A_bad = data.A;
   A_bad(2, 3) = INFINITY;
   EXPECT_FALSE(h.solve(A_bad, Ainv, data.b, L.data(), 1, tau));
   EXPECT_EQ(tau, VecN::Zero());
+  // Nothing of the good solve before reads as this one's.
+  EXPECT_EQ(h.report(0).rows, 0);
+  EXPECT_EQ(h.qbar(0).rows(), 0);
+  EXPECT_EQ(h.levelTorque(0), VecN::Zero());
+  EXPECT_EQ(h.levelFactor(0).rank(), 0);
+  EXPECT_FALSE(h.nullspace(0).allFinite());
   // The full intermediate value solves twice, the second time from the first level with a
   // partial row down: a NaN activation above it, or a NaN in a row only the second solve
   // takes, is still refused.

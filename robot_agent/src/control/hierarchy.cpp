@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 namespace rhid {
@@ -103,10 +104,7 @@ bool Hierarchy::solve(const MatN& A, const MatN& Ainv, const VecN& b, const Leve
   tau.setZero();
   A_ = A;
   for (int i = 0; i < count; ++i) cache_[i].have.fill(false);
-  if (!A.allFinite() || !Ainv.allFinite() || !b.allFinite()) {
-    for (int i = 0; i < kMaxLevels; ++i) reports_[i] = LevelReport{};
-    return false;
-  }
+  if (!A.allFinite() || !Ainv.allFinite() || !b.allFinite()) return refuse(tau);
   Ainv_b_.noalias() = Ainv.lazyProduct(b);
   int first_partial = count;  // the highest level with a row not fully active
   for (int i = 0; i < count && first_partial == count; ++i)
@@ -115,18 +113,29 @@ bool Hierarchy::solve(const MatN& A, const MatN& Ainv, const VecN& b, const Leve
         if (!(levels[i].f[k] >= 1.0)) first_partial = i;  // NaN too: the kFree pass leaves it out
   resume_level_ = count;
   if (mode_ == IntermediateValue::kPaper || first_partial == count)
-    return solveLevels(A, Ainv, b, levels, count, tau, Pass::kBlend, 0);
+    return solveLevels(A, Ainv, b, levels, count, tau, Pass::kBlend, 0) || refuse(tau);
   // kFull: solve without the partially active rows, then ask each of them for f u + (1 - f)
   // e''(free). The levels above the first one with such a row are the same in both passes: the
   // second pass starts there.
   resume_level_ = first_partial;
   VecN tau_free;
-  if (!solveLevels(A, Ainv, b, levels, count, tau_free, Pass::kFree, 0)) {
-    tau.setZero();
-    return false;
-  }
+  if (!solveLevels(A, Ainv, b, levels, count, tau_free, Pass::kFree, 0)) return refuse(tau);
   qdd_free_minus_.noalias() = Ainv.lazyProduct(tau_free - b);  // J qdd_free = Q tau_free - Q b
-  return solveLevels(A, Ainv, b, levels, count, tau, Pass::kFinal, first_partial);
+  return solveLevels(A, Ainv, b, levels, count, tau, Pass::kFinal, first_partial) || refuse(tau);
+}
+
+bool Hierarchy::refuse(VecN& tau) {
+  // Nothing of a refused (or an earlier) solve stays readable as if it were this one's.
+  tau.setZero();
+  for (int i = 0; i < kMaxLevels; ++i) {
+    reports_[i] = LevelReport{};
+    qbar_[i].resize(0, kNv);
+    tau_[i].setZero();
+    ldlt_[i].input(0);
+    ldlt_[i].factor(0.0);
+    S_[i].setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  return false;
 }
 
 bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, const LevelRows* levels, int count,

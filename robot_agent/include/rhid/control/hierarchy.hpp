@@ -164,7 +164,9 @@ class Hierarchy {
   // Solves levels[0] (highest) .. levels[count-1]. A, A^-1 and b from the controller's model;
   // A^-1 is taken as exactly symmetric (its rows are read as its columns), as the controller's
   // inverse is. An inverse with rounding asymmetry gives results that differ by that rounding.
-  // Returns false (tau = 0) when any input or the result is not finite.
+  // Returns false (tau = 0) when any input or the result is not finite; the introspection below
+  // then reads as empty (no rows, zero torques, rank 0, a NaN null space), not as an earlier
+  // solve's.
   bool solve(const MatN& A, const MatN& Ainv, const VecN& b, const LevelRows* levels, int count, VecN& tau);
 
   const LevelReport& report(int level) const { return reports_[level]; }
@@ -191,6 +193,8 @@ class Hierarchy {
   // the levels above (resume_level_: the first level with a partially active row).
   bool solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, const LevelRows* levels, int count, VecN& tau,
                    Pass pass, int start);
+  // A refused solve: tau = 0, the introspection cleared; returns false.
+  bool refuse(VecN& tau);
   // Per level, by row index in its LevelRows: what a row contributes that does not depend on
   // the pass (its Q row, mu, scale, whether it is a unit row), formed once per solve.
   struct RowCache {
