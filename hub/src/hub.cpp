@@ -57,8 +57,7 @@ HubConfig loadHubConfig(const std::filesystem::path& file) {
   c.file = file.string();
   c.name = root.string("name");
   if (root.has("description")) root.string("description");
-  const std::filesystem::path world = file.parent_path() / root.string("world");
-  if (!std::ifstream(world)) root.fail("world", "an existing world file (" + world.string() + " cannot be opened)");
+  const std::filesystem::path world = root.existingFile("world", file.parent_path(), "an existing world file");
   c.world = sim::loadWorldFile(world);
   c.clock = root.choice("clock", {"lockstep", "real_time"});
   std::set<std::string> bodies;

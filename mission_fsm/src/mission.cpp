@@ -189,11 +189,9 @@ Mission loadMission(const std::filesystem::path& file) {
                                std::to_string(other.robot_id) + ")",
                r.peek("robot_id"));
     spec.description = r.string("description");
-    const std::string urdf = r.string("urdf");
-    if (urdf.empty()) r.fail("urdf", "the path of the robot description (URDF), relative to the mission file", r.peek("urdf"));
-    spec.urdf = std::filesystem::path(urdf).is_absolute() ? std::filesystem::path(urdf) : file.parent_path() / urdf;
-    if (!std::filesystem::is_regular_file(spec.urdf) || !std::ifstream(spec.urdf))
-      r.fail("urdf", "an existing robot description file (" + spec.urdf.string() + " cannot be opened)", r.peek("urdf"));
+    if (const nlohmann::json* u = r.peek("urdf"); u && u->is_string() && u->get<std::string>().empty())
+      r.fail("urdf", "the path of the robot description (URDF), relative to the mission file", u);
+    spec.urdf = r.existingFile("urdf", file.parent_path(), "an existing robot description file");
     JsonObject start = r.object("start");
     start.allowOnly({"q", "gripper"});
     const std::vector<double> q = start.numbers("q");

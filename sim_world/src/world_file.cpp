@@ -19,11 +19,7 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
   WorldFile w;
   w.file = file.string();
   const std::filesystem::path dir = file.parent_path();
-  auto path = [&](JsonObject& o, const std::string& key) {
-    const std::filesystem::path p = dir / o.string(key);
-    if (!std::filesystem::is_regular_file(p) || !std::ifstream(p)) o.fail(key, "an existing file (" + p.string() + " cannot be opened)");
-    return p;
-  };
+  auto path = [&](JsonObject& o, const std::string& key) { return o.existingFile(key, dir); };
   w.name = root.string("name");
   if (root.has("description")) root.string("description");
   std::set<std::string> names;

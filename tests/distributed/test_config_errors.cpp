@@ -487,6 +487,27 @@ TEST_F(ConfigErrors, ScenarioExp2KeepsToItsPathSpeedWithTheConflictTest) {
   EXPECT_GT(without["saturation_steps"].get<int>(), 0);
 }
 
+// A name too long for the file system (a filesystem_error once escaped as an internal error),
+// and a directory where a file belongs.
+TEST_F(ConfigErrors, WorldUrdfNameTooLongForTheFileSystem) {
+  const fs::path f = world([](json& w) { w["robots"][0]["urdf"] = std::string(300, 'y') + ".urdf"; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/robots/0/urdf", "an existing file");
+}
+
+TEST_F(ConfigErrors, HubWorldIsADirectory) {
+  const fs::path f = hub([&](json& h) { h["world"] = dir_.string(); });
+  expectError(run(HUB_EXE, common(f)), f, "/world", "an existing world file");
+}
+
+TEST_F(ConfigErrors, AConfigThatIsADirectoryIsNamed) {
+  const Outcome o = run(SIM_WORLD_EXE, "--scenario " + dir_.string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find(dir_.string() + ": expected a file, found a directory"), std::string::npos) << o.out;
+  const Outcome h = run(HUB_EXE, common(dir_));
+  EXPECT_EQ(h.status, 2) << h.out;
+  EXPECT_NE(h.out.find(dir_.string() + ": expected a file, found a directory"), std::string::npos) << h.out;
+}
+
 TEST_F(ConfigErrors, ScenarioSpeedLimitsNotABoolean) {
   const fs::path f = scenario("exp1_a", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = 1; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,

@@ -97,6 +97,11 @@ std::vector<BadCase> badCases() {
   return {
       {"missing_urdf", [](ordered_json& m) { m["robots"]["robot1"]["urdf"] = "/nonexistent/youbot.urdf"; },
        "/robots/robot1/urdf", "an existing robot description file (/nonexistent/youbot.urdf cannot be opened)", "\"urdf\""},
+      // A name longer than the file system takes (a filesystem_error once escaped the loader).
+      {"urdf_name_too_long", [](ordered_json& m) { m["robots"]["robot1"]["urdf"] = std::string(300, 'y') + ".urdf"; },
+       "/robots/robot1/urdf", "an existing robot description file (", "\"urdf\""},
+      {"urdf_is_a_directory", [](ordered_json& m) { m["robots"]["robot2"]["urdf"] = "."; }, "/robots/robot2/urdf",
+       "an existing robot description file (", "\"urdf\""},
       {"robot_id_zero", [](ordered_json& m) { m["robots"]["robot1"]["robot_id"] = 0; }, "/robots/robot1/robot_id",
        "an integer from 1 to 999", "\"robot_id\""},
       {"robot_id_that_wraps_around", [](ordered_json& m) { m["robots"]["robot2"]["robot_id"] = 4294967298LL; },
@@ -262,6 +267,11 @@ TEST(MissionLoader, ARepeatedKeyIsAnErrorNotASilentChoice) {
 TEST(MissionLoader, AMissingFileIsNamed) {
   const std::string message = test::loadError("/nonexistent/mission.json");
   EXPECT_EQ(message, "/nonexistent/mission.json: cannot open file (does it exist?)");
+}
+
+TEST(MissionLoader, ADirectoryIsNamedNotParsed) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  EXPECT_EQ(test::loadError(dir), dir.string() + ": expected a file, found a directory");
 }
 
 TEST(MissionLoader, ANumberTooLargeForADoubleIsAnErrorAtItsPlace) {

@@ -67,11 +67,7 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   c.file = file.string();
   if (root.has("description")) root.string("description");
   const std::filesystem::path dir = file.parent_path();
-  auto existing = [&](JsonObject& o, const std::string& key) {
-    const std::filesystem::path p = dir / o.string(key);
-    if (!std::filesystem::is_regular_file(p) || !std::ifstream(p)) o.fail(key, "an existing file (" + p.string() + " cannot be opened)");
-    return p;
-  };
+  auto existing = [&](JsonObject& o, const std::string& key) { return o.existingFile(key, dir); };
   JsonObject robot = root.object("robot");
   c.urdf = existing(robot, "urdf");
   c.parameters = existing(robot, "parameters");

@@ -31,8 +31,10 @@ std::pair<int, int> lineColumn(const std::string& text, std::size_t offset) {
 
 namespace {
 std::string readText(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw Error(file.string() + ": expected a file, found a directory");
   std::ifstream in(file);
-  if (!in) throw Error(file.string() + ": cannot open file (does it exist?)");
+  if (!in || !isReadableFile(file)) throw Error(file.string() + ": cannot open file (does it exist?)");
   std::stringstream buffer;
   buffer << in.rdbuf();
   return buffer.str();
@@ -227,11 +229,20 @@ std::string jsonWhere(const std::string& file, const JsonLocations* locations, c
   return out;
 }
 
+namespace {
+// A text for a one-line message: a very long one is cut, with its length said.
+std::string shortened(const std::string& text) {
+  constexpr std::size_t kMax = 160;
+  if (text.size() <= kMax) return text;
+  return text.substr(0, kMax) + "... (" + std::to_string(text.size()) + " characters)";
+}
+}  // namespace
+
 std::string describeJson(const nlohmann::json& value) {
   switch (value.type()) {
     case nlohmann::json::value_t::null: return "null";
     case nlohmann::json::value_t::boolean: return std::string("the boolean ") + (value.get<bool>() ? "true" : "false");
-    case nlohmann::json::value_t::string: return "the string \"" + value.get<std::string>() + "\"";
+    case nlohmann::json::value_t::string: return "the string \"" + shortened(value.get<std::string>()) + "\"";
     case nlohmann::json::value_t::array: return "an array of " + std::to_string(value.size());
     case nlohmann::json::value_t::object: return "an object";
     case nlohmann::json::value_t::number_integer:
@@ -400,6 +411,20 @@ void JsonObject::allowOnly(const std::vector<std::string>& allowed) const {
     throw Error(jsonWhere(file_, locations_, pointer(it.key())) + ": unknown field \"" + it.key() +
                 "\" (expected one of: " + list + ")");
   }
+}
+
+bool isReadableFile(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec) || ec) return false;
+  return static_cast<bool>(std::ifstream(file));
+}
+
+std::filesystem::path JsonObject::existingFile(const std::string& key, const std::filesystem::path& dir,
+                                               const std::string& what) {
+  const std::string name = string(key);
+  const std::filesystem::path p = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+  if (name.empty() || !isReadableFile(p)) fail(key, what + " (" + shortened(p.string()) + " cannot be opened)");
+  return p;
 }
 
 }  // namespace rhid

@@ -17,9 +17,13 @@
 
 namespace rhid {
 
-// Parses a file; a missing file, malformed JSON or a key repeated in one object gives an
-// rhid::Error naming the file and the line (and, for syntax errors, the column).
+// Parses a file; a missing file, a directory, malformed JSON or a key repeated in one object
+// gives an rhid::Error naming the file and the line (and, for syntax errors, the column).
 nlohmann::json readJsonFile(const std::filesystem::path& file);
+
+// A regular file that can be opened for reading. Never throws (a name too long for the file
+// system, say, is simply not a readable file).
+bool isReadableFile(const std::filesystem::path& file);
 
 // Source lines of the values of a parsed file, by JSON pointer (as JsonObject spells them:
 // "/robots/robot1/states/0/t_d"). A member's line is the line of its key; an array element's
@@ -82,6 +86,10 @@ class JsonObject {
   }
   JsonObject object(const std::string& key);
   std::vector<JsonObject> objects(const std::string& key);  // an array of objects
+  // A path to a readable file, relative to dir unless absolute; fails as "<what> (<path> cannot
+  // be opened)" otherwise.
+  std::filesystem::path existingFile(const std::string& key, const std::filesystem::path& dir,
+                                     const std::string& what = "an existing file");
   const nlohmann::json& raw(const std::string& key);        // consumed, not checked
 
   // Keys of this object (for maps keyed by name).
