@@ -52,8 +52,8 @@ Pose readPose(JsonObject& parent, const std::string& key) {
   JsonObject p = parent.object(key);
   p.allowOnly({"xyz", "rpy"});
   Pose pose;
-  pose.p = p.vector<3>("xyz");
-  pose.R = rpyToMatrix(p.vector<3>("rpy"));
+  pose.p = p.position("xyz");
+  pose.R = rpyToMatrix(p.angles("rpy"));
   p.finish();
   return pose;
 }
@@ -278,12 +278,12 @@ Mission loadMission(const std::filesystem::path& file) {
           for (const FrameSpec& f : m.frames) known += (known.empty() ? "" : ", ") + f.name;
           t.fail("frame", "a frame of the mission (" + known + ")", t.peek("frame"));
         }
-        st.target.offset.xyz = t.vector<3>("xyz");
+        st.target.offset.xyz = t.position("xyz");
         if (t.has("rpy")) {
           if (!st.regulates_orientation)
             t.fail("rpy", "no rpy: the orientation is not regulated in this state (\"orientation\" is not in its tasks); "
                           "add it to the tasks or remove rpy");
-          st.target.offset.rpy = t.vector<3>("rpy");
+          st.target.offset.rpy = t.angles("rpy");
         }
         if (t.has("axes"))
           st.target.offset.axes = t.choice("axes", {"frame", "world"}) == "world" ? OffsetAxes::kWorld : OffsetAxes::kFrame;

@@ -25,7 +25,7 @@ Quat readOrientation(JsonObject& goal) {
     if (std::abs(v.norm() - 1.0) > 1e-6) goal.fail("quaternion_wxyz", "a unit quaternion [w, x, y, z]");
     return Quat(v[0], v[1], v[2], v[3]).normalized();
   }
-  const Vec3 rpy = goal.vector<3>("rpy");  // fixed-axis roll, pitch, yaw (URDF convention)
+  const Vec3 rpy = goal.angles("rpy");  // fixed-axis roll, pitch, yaw (URDF convention)
   return Quat(Eigen::AngleAxisd(rpy[2], Vec3::UnitZ()) * Eigen::AngleAxisd(rpy[1], Vec3::UnitY()) *
               Eigen::AngleAxisd(rpy[0], Vec3::UnitX()));
 }
@@ -71,7 +71,7 @@ ScenarioObstacle readObstacle(JsonObject& o) {
   ScenarioObstacle ob;
   ob.name = o.string("name");
   const std::string shape = o.choice("shape", {"box", "cylinder"});
-  ob.center = o.vector<3>("center");
+  ob.center = o.position("center");
   if (shape == "box") {
     ob.shape = ObstacleShape::kBox;
     ob.size = o.vector<3>("half_extents");
@@ -83,7 +83,7 @@ ScenarioObstacle readObstacle(JsonObject& o) {
   }
   if (o.has("path")) {
     for (JsonObject& w : o.objects("path")) {
-      Waypoint wp{w.nonNegativeSeconds("t"), w.vector<3>("position")};
+      Waypoint wp{w.nonNegativeSeconds("t"), w.position("position")};
       if (!ob.path.empty() && !(wp.t > ob.path.back().t)) w.fail("t", "times increasing along the path");
       ob.path.push_back(wp);
       w.finish();
@@ -96,7 +96,7 @@ ScenarioObstacle readObstacle(JsonObject& o) {
 
 Pose readPose(JsonObject& o) {
   Pose p;
-  p.p = o.vector<3>("position");
+  p.p = o.position("position");
   p.R = readOrientation(o).toRotationMatrix();
   o.finish();
   return p;
@@ -137,7 +137,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
   if (s.duration < s.goal.t_f) root.fail("duration", "a duration >= t_f");
   JsonObject goal = root.object("goal");
   s.goal.position = true;
-  s.goal.p = goal.vector<3>("position");
+  s.goal.p = goal.position("position");
   if (goal.has("orientation")) {
     if (goal.boolean("orientation")) goal.fail("orientation", "false (or give quaternion_wxyz / rpy)");
     s.goal.orientation = false;
@@ -148,6 +148,8 @@ Scenario loadScenario(const std::filesystem::path& file) {
   // A goal the arm cannot reach from any base pose (above or below its heights, or under the
   // floor) is refused here: the controller would chase it into a singularity.
   const Model nominal = loadModel(s.urdf, loadParameters(s.nominal));
+  if (const std::string why = startStateProblem(nominal, s.q0); !why.empty())
+    robot.fail("q0", "a start state inside the robot's limits; " + why, robot.peek("q0"));
   if (const std::string why = mission::heightProblem(mission::reachableHeights(nominal), s.goal.p.z(), 0.0); !why.empty())
     goal.fail("position", "a position the end effector can reach; " + why);
   goal.finish();

@@ -53,6 +53,8 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
     const std::vector<double> q0 = r.numbers("q0");
     if (q0.size() != static_cast<std::size_t>(kNv)) r.fail("q0", "8 numbers: x, y, yaw, q1..q5");
     for (int i = 0; i < kNv; ++i) robot.q0[i] = q0[i];
+    if (const std::string why = startStateProblem(loadModel(robot.urdf, robot.parameters), robot.q0); !why.empty())
+      r.fail("q0", "a start state inside the robot's limits; " + why, r.peek("q0"));
     robot.gripper_opening = r.nonNegative("gripper_opening");
     r.finish();
     w.robots.push_back(robot);
@@ -104,8 +106,13 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
   JsonObject m = root.object("mocap");
   w.mocap.rate_hz = m.positive("rate_hz");
   w.mocap.latency_s = m.nonNegative("latency_s");
+  // (sim_world keeps the frames in flight in a ring sized by the latency.)
+  if (w.mocap.latency_s > 1.0) m.fail("latency_s", "a latency of at most 1 s", m.peek("latency_s"));
   w.mocap.position_noise_m = m.nonNegative("position_noise_m");
+  if (w.mocap.position_noise_m > 1.0) m.fail("position_noise_m", "a noise of at most 1 m", m.peek("position_noise_m"));
   w.mocap.orientation_noise_rad = m.nonNegative("orientation_noise_rad");
+  if (w.mocap.orientation_noise_rad > 3.141592653589793)
+    m.fail("orientation_noise_rad", "a noise of at most pi rad", m.peek("orientation_noise_rad"));
   w.mocap.seed = static_cast<unsigned>(m.integer("seed", 0, std::numeric_limits<int>::max()));
   m.finish();
   if (w.mocap.rate_hz > 1000.0) root.fail("mocap", "a rate of at most 1000 Hz (the simulation step)");

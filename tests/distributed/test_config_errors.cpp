@@ -508,6 +508,36 @@ TEST_F(ConfigErrors, AConfigThatIsADirectoryIsNamed) {
   EXPECT_NE(h.out.find(dir_.string() + ": expected a file, found a directory"), std::string::npos) << h.out;
 }
 
+// Finite but absurd values (a fuzzing pass found them simulated, ending in inf or NaN errors):
+// a start outside the joint limits or 1e308 m away, a goal 1e308 m away, a gain of 1e308.
+TEST_F(ConfigErrors, ScenarioStartOutsideTheJointLimits) {
+  const fs::path f = scenario("exp1_a", [](json& sc) { sc["robot"]["q0"][4] = -1.0; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f, "/robot/q0",
+              "arm_joint_2 (q[4]) is -1 rad, outside its limits");
+}
+
+TEST_F(ConfigErrors, ScenarioGoalFarAway) {
+  const fs::path f = scenario("exp1_a", [](json& sc) { sc["goal"]["position"][0] = 1e308; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,
+              "/goal/position", "each within 1000 m of the origin");
+}
+
+TEST_F(ConfigErrors, ScenarioGainAboveTheBound) {
+  const fs::path f = scenario("exp1_a", [](json& sc) { sc["controller"]["position"]["k1"] = 1e308; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,
+              "/controller/position/k1", "a gain > 0 and at most 1e6");
+}
+
+TEST_F(ConfigErrors, WorldStartFarAway) {
+  const fs::path f = world([](json& w) { w["robots"][0]["q0"][0] = 1e308; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/robots/0/q0", "more than 1000 m from the origin");
+}
+
+TEST_F(ConfigErrors, WorldMocapLatencyAboveASecond) {
+  const fs::path f = world([](json& w) { w["mocap"]["latency_s"] = 1e308; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/mocap/latency_s", "a latency of at most 1 s");
+}
+
 TEST_F(ConfigErrors, ScenarioSpeedLimitsNotABoolean) {
   const fs::path f = scenario("exp1_a", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = 1; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,

@@ -100,6 +100,12 @@ std::vector<BadCase> badCases() {
       // A name longer than the file system takes (a filesystem_error once escaped the loader).
       {"urdf_name_too_long", [](ordered_json& m) { m["robots"]["robot1"]["urdf"] = std::string(300, 'y') + ".urdf"; },
        "/robots/robot1/urdf", "an existing robot description file (", "\"urdf\""},
+      // Finite but absurd: a frame 1e308 m away, an angle of 1e20 rad (both once passed as
+      // "feasible").
+      {"frame_far_away", [](ordered_json& m) { m["frames"]["bin"]["nominal_pose"]["xyz"][0] = 1e308; },
+       "/frames/bin/nominal_pose/xyz", "each within 1000 m of the origin", "\"xyz\""},
+      {"angle_beyond_a_turn", [](ordered_json& m) { m["frames"]["bin"]["nominal_pose"]["rpy"][2] = 1e20; },
+       "/frames/bin/nominal_pose/rpy", "each within [-2 pi, 2 pi]", "\"rpy\""},
       {"urdf_is_a_directory", [](ordered_json& m) { m["robots"]["robot2"]["urdf"] = "."; }, "/robots/robot2/urdf",
        "an existing robot description file (", "\"urdf\""},
       {"robot_id_zero", [](ordered_json& m) { m["robots"]["robot1"]["robot_id"] = 0; }, "/robots/robot1/robot_id",

@@ -85,7 +85,7 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
     JsonObject task = root.object("task");
     agent::GoalTaskConfig t;
     JsonObject goal = task.object("goal");
-    t.goal.p = goal.vector<3>("position");
+    t.goal.p = goal.position("position");
     if (goal.has("quaternion_wxyz")) {
       t.goal.R = readQuat(goal, "quaternion_wxyz");
       t.goal.orientation = true;

@@ -413,6 +413,32 @@ void JsonObject::allowOnly(const std::vector<std::string>& allowed) const {
   }
 }
 
+Eigen::Vector3d JsonObject::position(const std::string& key) {
+  const Eigen::Vector3d p = vector<3>(key);
+  if (p.cwiseAbs().maxCoeff() > kMaxDistance)
+    fail(key, "a position [x, y, z] in m, each within " + std::to_string(static_cast<int>(kMaxDistance)) +
+                  " m of the origin", peek(key));
+  return p;
+}
+
+Eigen::Vector3d JsonObject::angles(const std::string& key) {
+  const Eigen::Vector3d a = vector<3>(key);
+  if (a.cwiseAbs().maxCoeff() > kMaxAngle) fail(key, "angles [roll, pitch, yaw] in rad, each within [-2 pi, 2 pi]", peek(key));
+  return a;
+}
+
+double JsonObject::gain(const std::string& key) {
+  const double g = number(key);
+  if (!(g > 0.0 && g <= kMaxGain)) fail(key, "a gain > 0 and at most 1e6", peek(key));
+  return g;
+}
+
+double JsonObject::gainOrZero(const std::string& key) {
+  const double g = number(key);
+  if (!(g >= 0.0 && g <= kMaxGain)) fail(key, "a gain >= 0 and at most 1e6", peek(key));
+  return g;
+}
+
 bool isReadableFile(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec) || ec) return false;

@@ -13,14 +13,14 @@ namespace {
 TaskGains readGains(JsonObject& o, const std::string& type) {
   TaskGains g;
   if (type == "rhid") {
-    g.stc.k1 = o.positive("k1");
-    g.stc.k2 = o.positive("k2");
-    g.stc.k3 = o.positive("k3");
+    g.stc.k1 = o.gain("k1");
+    g.stc.k2 = o.gain("k2");
+    g.stc.k3 = o.gain("k3");
     for (const char* k : {"kp", "kd"})
       if (o.has(k)) o.fail(k, "no PD gain here: \"" + std::string(k) + "\" is used by the pd and hqp controllers only");
   } else {
-    g.kp = o.nonNegative("kp");
-    g.kd = o.nonNegative("kd");
+    g.kp = o.gainOrZero("kp");
+    g.kd = o.gainOrZero("kd");
     for (const char* k : {"k1", "k2", "k3"})
       if (o.has(k)) o.fail(k, "no super-twisting gain here: \"" + std::string(k) + "\" is used by the rhid controller only");
   }
@@ -66,15 +66,15 @@ ControllerConfig readControllerConfig(JsonObject& json) {
     HqpControllerConfig& h = cfg.hqp;
     JsonObject pos = json.object("position");
     if (pos.has("frame")) h.frame = pos.string("frame");
-    h.kp_position = pos.positive("kp");
-    h.kd_position = pos.nonNegative("kd");
+    h.kp_position = pos.gain("kp");
+    h.kd_position = pos.gainOrZero("kd");
     pos.finish();
     if (json.has("orientation")) {
       JsonObject ori = json.object("orientation");
       if (ori.has("frame") && ori.string("frame") != h.frame)
         ori.fail("frame", "the position task's frame (the hqp controller has one end-effector frame)");
-      h.kp_orientation = ori.positive("kp");
-      h.kd_orientation = ori.nonNegative("kd");
+      h.kp_orientation = ori.gain("kp");
+      h.kd_orientation = ori.gainOrZero("kd");
       ori.finish();
     }
     JsonObject jl = json.object("joint_limits");
@@ -86,7 +86,7 @@ ControllerConfig readControllerConfig(JsonObject& json) {
     opt.finish();
     if (json.has("posture")) {
       JsonObject p = json.object("posture");
-      h.posture_kd = p.nonNegative("kd");
+      h.posture_kd = p.gainOrZero("kd");
       p.finish();
     }
     json.finish();
@@ -157,8 +157,8 @@ ControllerConfig readControllerConfig(JsonObject& json) {
   }
   if (json.has("posture")) {
     JsonObject p = json.object("posture");
-    r.posture.kp = p.nonNegative("kp");
-    r.posture.kd = p.nonNegative("kd");
+    r.posture.kp = p.gainOrZero("kp");
+    r.posture.kd = p.gainOrZero("kd");
     p.finish();
   }
   if (json.has("hqp")) json.fail("hqp", "no \"hqp\" block unless \"type\" is \"hqp\"");

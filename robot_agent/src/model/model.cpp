@@ -1,12 +1,14 @@
 #include "rhid/model/model.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <set>
 #include <urdf_parser/urdf_parser.h>
 
 #include "rhid/common/error.hpp"
+#include "rhid/common/limits.hpp"
 
 namespace rhid {
 
@@ -234,6 +236,24 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
     model.armature[index] = act.reflectedInertia();
   }
   return model;
+}
+
+std::string startStateProblem(const Model& model, const VecN& q) {
+  const auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
+  for (int i = 0; i < 2; ++i)
+    if (!(std::abs(q[i]) <= kMaxDistance))
+      return std::string(i == 0 ? "the base's x" : "the base's y") + " is " + num(q[i]) + " m, more than " +
+             num(kMaxDistance) + " m from the origin";
+  if (!(std::abs(q[2]) <= kMaxAngle)) return "the base's yaw is " + num(q[2]) + " rad, more than one turn";
+  for (int i = kNumBaseDof; i < kNv; ++i)
+    if (!(q[i] >= model.limits[i].lower && q[i] <= model.limits[i].upper))
+      return model.bodies[i].joint_name + " (q[" + std::to_string(i) + "]) is " + num(q[i]) +
+             " rad, outside its limits [" + num(model.limits[i].lower) + ", " + num(model.limits[i].upper) + "]";
+  return "";
 }
 
 }  // namespace rhid

@@ -84,6 +84,13 @@ class JsonObject {
     for (int i = 0; i < N; ++i) out[i] = v[i];
     return out;
   }
+  // A position [m]: 3 numbers, each within kMaxDistance of the origin.
+  Eigen::Vector3d position(const std::string& key);
+  // Roll, pitch, yaw [rad]: 3 numbers, each of magnitude at most kMaxAngle.
+  Eigen::Vector3d angles(const std::string& key);
+  // A control gain: > 0 (or, gainOrZero, >= 0) and at most kMaxGain.
+  double gain(const std::string& key);
+  double gainOrZero(const std::string& key);
   JsonObject object(const std::string& key);
   std::vector<JsonObject> objects(const std::string& key);  // an array of objects
   // A path to a readable file, relative to dir unless absolute; fails as "<what> (<path> cannot

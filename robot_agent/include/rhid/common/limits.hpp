@@ -11,4 +11,16 @@ inline constexpr int kMaxRobotId = 999;
 // 11.6 days. A longer one is a typo, and at 1 kHz its step count would not fit a long.
 inline constexpr double kMaxSeconds = 1e6;
 
+// The farthest a position in any file may be from the world origin, per coordinate [m]: the
+// work cell of a mobile manipulator with a wide margin. Beyond it a goal is a typo (1e308 was
+// once simulated, ending in inf errors), and Bullet's precision degrades.
+inline constexpr double kMaxDistance = 1e3;
+
+// The largest magnitude of an angle written in a file (rpy) [rad]: one turn either way.
+inline constexpr double kMaxAngle = 6.283185307179586;
+
+// The largest control gain (k1, k2, k3, kp, kd) a file may give: far above any stable gain at
+// 1 kHz, below what would overflow a torque.
+inline constexpr double kMaxGain = 1e6;
+
 }  // namespace rhid

@@ -87,4 +87,8 @@ Model loadModel(const std::filesystem::path& urdf, const RobotParameters& parame
 Model loadModel(const std::filesystem::path& urdf, const std::string& parameter_set,
                 const std::string& tip_link = "end_effector");
 
+// What is wrong with q as a start state, or "" if nothing: the base within kMaxDistance of the
+// origin and its yaw within one turn, every arm joint inside its hard limits.
+std::string startStateProblem(const Model& model, const VecN& q);
+
 }  // namespace rhid
