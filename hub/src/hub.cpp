@@ -172,7 +172,8 @@ int main(int argc, char** argv) {
     std::map<int, std::ofstream> telemetry_files;
     std::map<int, long> telemetry_counts;
     std::map<int, msg::AgentStatus> last_status;
-    std::set<int> gone;
+    std::vector<int> gone;  // agents whose status lost liveliness, in that order (reserved: an
+    gone.reserve(64);       // agent leaving at the run's end must not allocate in the loop)
     std::uint64_t frames_done = 0, rewrites = 0;
     bool finished = false, sim_seen = false, sim_gone = false;
     bool sim_lapsing = false;           // sim_world's clock has no live writer ...
@@ -399,8 +400,9 @@ int main(int argc, char** argv) {
           last_status[s.robot_id] = s;
         }
         for (const auto& [id, s] : last_status)
-          if (std::find(alive_ids.begin(), alive_ids.end(), id) == alive_ids.end() && !gone.count(id)) {
-            gone.insert(id);
+          if (std::find(alive_ids.begin(), alive_ids.end(), id) == alive_ids.end() &&
+              std::find(gone.begin(), gone.end(), id) == gone.end()) {
+            gone.push_back(id);
             log->error("robot_agent of robot {} is gone (its status lost liveliness)", id);
           }
       }
@@ -429,7 +431,7 @@ int main(int argc, char** argv) {
                           {"mocap_frames", frames_done},
                           {"lockstep_rewrites", rewrites},
                           {"loop_heap_allocations", loop_allocations.json()},
-                          {"agents_gone", std::vector<int>(gone.begin(), gone.end())}};
+                          {"agents_gone", gone}};
     for (auto& [id, f] : telemetry_files) f.flush();
     process::writeResult(opt, "hub", result);
     log->info("{}: {} mocap frames processed, {} lockstep re-writes", finished ? "run finished" : "stopped", frames_done, rewrites);

@@ -538,6 +538,21 @@ TEST_F(ConfigErrors, WorldMocapLatencyAboveASecond) {
   expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/mocap/latency_s", "a latency of at most 1 s");
 }
 
+TEST_F(ConfigErrors, ParameterFileMassAndGearAbsurd) {
+  json params = readJson(kSource / "configs/robots/youbot_true.json");
+  params["links"]["base_link"]["mass"] = 1e308;
+  const fs::path bad_mass = write("true_mass.json", params);
+  const fs::path f = scenario("exp1_a", [&](json& sc) { sc["robot"]["true"] = bad_mass.string(); });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), bad_mass,
+              "/links/base_link/mass", "at most 1000 kg");
+  params = readJson(kSource / "configs/robots/youbot_true.json");
+  params["joints"]["arm_joint_1"]["gear_ratio"] = 1e308;
+  const fs::path bad_gear = write("true_gear.json", params);
+  const fs::path g = scenario("exp1_a", [&](json& sc) { sc["robot"]["true"] = bad_gear.string(); });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + g.string() + " --out " + (dir_ / "out").string()), bad_gear,
+              "/joints/arm_joint_1/gear_ratio", "at most 1e4");
+}
+
 TEST_F(ConfigErrors, ScenarioSpeedLimitsNotABoolean) {
   const fs::path f = scenario("exp1_a", [](json& sc) { sc["acceptance"]["joint_speed_limits"] = 1; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,

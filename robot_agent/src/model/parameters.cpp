@@ -6,12 +6,26 @@
 
 namespace rhid {
 
+namespace {
+// Upper bounds that only typos exceed (a mass of 1e308 once reached the plant as NaN): a link
+// or payload of at most 1000 kg with its CoM within 10 m of its frame, inertias and friction
+// torques at most 1e4, gear ratios at most 1e4.
+constexpr double kMaxMass = 1e3, kMaxCom = 10.0, kMaxInertia = 1e4, kMaxFriction = 1e4, kMaxGear = 1e4;
+
+double atMost(JsonObject& o, const std::string& key, double value, double max, const char* what) {
+  if (value > max) o.fail(key, what, o.peek(key));
+  return value;
+}
+}  // namespace
+
 LinkInertial readInertial(JsonObject& o) {
   LinkInertial in;
-  in.mass = o.positive("mass");
+  in.mass = atMost(o, "mass", o.positive("mass"), kMaxMass, "a mass > 0 and at most 1000 kg");
   in.com = o.vector<3>("com");
+  if (in.com.norm() > kMaxCom) o.fail("com", "a centre of mass within 10 m of the link frame", o.peek("com"));
   // [ixx, iyy, izz, ixy, ixz, iyz] about the CoM, in the link frame.
   const Eigen::Matrix<double, 6, 1> i = o.vector<6>("inertia");
+  if (i.cwiseAbs().maxCoeff() > kMaxInertia) o.fail("inertia", "inertia entries of at most 1e4 kg m^2", o.peek("inertia"));
   in.inertia << i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2];
   Eigen::SelfAdjointEigenSolver<Mat3> eig(in.inertia);
   const Vec3 ev = eig.eigenvalues();
@@ -42,10 +56,13 @@ RobotParameters loadParameters(const std::filesystem::path& file) {
   for (const auto& name : joints.keys()) {
     JsonObject j = joints.object(name);
     JointActuation a;
-    a.viscous_friction = j.nonNegative("viscous_friction");
-    a.coulomb_friction = j.nonNegative("coulomb_friction");
-    a.rotor_inertia = j.nonNegative("rotor_inertia");
-    a.gear_ratio = j.positive("gear_ratio");
+    a.viscous_friction = atMost(j, "viscous_friction", j.nonNegative("viscous_friction"), kMaxFriction,
+                                "a viscous friction >= 0 and at most 1e4");
+    a.coulomb_friction = atMost(j, "coulomb_friction", j.nonNegative("coulomb_friction"), kMaxFriction,
+                                "a Coulomb friction >= 0 and at most 1e4");
+    a.rotor_inertia = atMost(j, "rotor_inertia", j.nonNegative("rotor_inertia"), kMaxInertia,
+                             "a rotor inertia >= 0 and at most 1e4 kg m^2");
+    a.gear_ratio = atMost(j, "gear_ratio", j.positive("gear_ratio"), kMaxGear, "a gear ratio > 0 and at most 1e4");
     j.finish();
     p.joints[name] = a;
   }
