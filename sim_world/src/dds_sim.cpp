@@ -1,10 +1,10 @@
 #include "rhid/sim/dds_sim.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <fstream>
 #include <limits>
 #include <random>
