@@ -96,8 +96,8 @@ HubConfig loadHubConfig(const std::filesystem::path& file) {
   for (const auto& r : c.world.robots) c.frames.push_back({r.name + "/gripper", next_id++, sim::robotEndEffectorBody(r), {}});
   JsonObject ro = root.object("robots_as_obstacles");
   c.robots_as_obstacles = ro.boolean("enabled");
-  c.robot_base_radius = ro.positive("base_radius");
-  c.robot_gripper_radius = ro.positive("gripper_radius");
+  c.robot_base_radius = ro.positiveLength("base_radius");
+  c.robot_gripper_radius = ro.positiveLength("gripper_radius");
   c.grippers_as_obstacles = ro.boolean("grippers");
   ro.finish();
   if (root.has("exclude_obstacles")) {

@@ -198,6 +198,13 @@ Mission loadMission(const std::filesystem::path& file) {
     if (q.size() != static_cast<std::size_t>(kNv))
       start.fail("q", "8 numbers [x, y, yaw, q1, q2, q3, q4, q5] (m, m, rad, rad x5)", start.peek("q"));
     for (int i = 0; i < kNv; ++i) spec.start_q[i] = q[i];
+    // The URDF's joint limits are checked where the model is loaded (feasibility, the runner);
+    // here only what no robot could be at.
+    for (int i = 0; i < 2; ++i)
+      if (std::abs(q[i]) > kMaxDistance)
+        start.fail("q", "a base x and y within 1000 m of the origin", start.peek("q"));
+    for (int i = 2; i < kNv; ++i)
+      if (std::abs(q[i]) > kMaxAngle) start.fail("q", "angles (yaw, q1..q5) within [-2 pi, 2 pi] rad", start.peek("q"));
     spec.start_gripper_closed = start.choice("gripper", {"open", "closed"}) == "closed";
     start.finish();
     m.robots.push_back(spec);

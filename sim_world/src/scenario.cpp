@@ -8,6 +8,7 @@
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
+#include "rhid/common/limits.hpp"
 #include "rhid/control/tasks/orientation_task.hpp"
 #include "rhid/mission/feasibility.hpp"
 #include "rhid/model/base_kinematics.hpp"
@@ -74,12 +75,11 @@ ScenarioObstacle readObstacle(JsonObject& o) {
   ob.center = o.position("center");
   if (shape == "box") {
     ob.shape = ObstacleShape::kBox;
-    ob.size = o.vector<3>("half_extents");
-    if (!(ob.size.minCoeff() > 0)) o.fail("half_extents", "three positive half extents");
-    if (o.has("yaw")) ob.yaw = o.number("yaw");
+    ob.size = o.halfExtents("half_extents");
+    if (o.has("yaw")) ob.yaw = o.angle("yaw");
   } else {
     ob.shape = ObstacleShape::kCylinder;
-    ob.size = Vec3(o.positive("radius"), o.positive("half_height"), 0.0);
+    ob.size = Vec3(o.positiveLength("radius"), o.positiveLength("half_height"), 0.0);
   }
   if (o.has("path")) {
     for (JsonObject& w : o.objects("path")) {
@@ -178,15 +178,19 @@ Scenario loadScenario(const std::filesystem::path& file) {
     acc.raw("final_position_error_m");
     s.acceptance.final_position_error_m.reset();
   } else {
-    s.acceptance.final_position_error_m = acc.positive("final_position_error_m");
+    s.acceptance.final_position_error_m = acc.positiveLength("final_position_error_m");
   }
-  if (s.goal.orientation) s.acceptance.final_orientation_error = acc.positive("final_orientation_error");
+  if (s.goal.orientation)
+    s.acceptance.final_orientation_error =
+        acc.positiveAtMost("final_orientation_error", 1.0, kOrientationThresholdExpected);
   if (acc.has("settle_fraction")) {
     const Eigen::Vector2d f = acc.vector<2>("settle_fraction");
-    if (!(f[0] >= 0 && f[1] >= f[0])) acc.fail("settle_fraction", "[low, high] with 0 <= low <= high");
+    if (!(f[0] >= 0 && f[1] >= f[0] && f[1] <= kMaxSettleFraction))
+      acc.fail("settle_fraction", "[low, high] with 0 <= low <= high <= 1000", acc.peek("settle_fraction"));
     s.acceptance.settle_fraction = std::array<double, 2>{f[0], f[1]};
   }
-  if (acc.has("min_obstacle_distance_m")) s.acceptance.min_obstacle_distance_m = acc.number("min_obstacle_distance_m");
+  if (acc.has("min_obstacle_distance_m")) s.acceptance.min_obstacle_distance_m =
+        acc.within("min_obstacle_distance_m", -kMaxDistance, kMaxDistance, "a distance in m within [-1000, 1000]");
   if (acc.has("joint_limits")) s.acceptance.joint_limits = acc.boolean("joint_limits");
   if (acc.has("joint_speed_limits")) s.acceptance.joint_speed_limits = acc.boolean("joint_speed_limits");
   acc.finish();

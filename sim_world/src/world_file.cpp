@@ -1,5 +1,6 @@
 #include "rhid/sim/world_file.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -53,9 +54,12 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
     const std::vector<double> q0 = r.numbers("q0");
     if (q0.size() != static_cast<std::size_t>(kNv)) r.fail("q0", "8 numbers: x, y, yaw, q1..q5");
     for (int i = 0; i < kNv; ++i) robot.q0[i] = q0[i];
-    if (const std::string why = startStateProblem(loadModel(robot.urdf, robot.parameters), robot.q0); !why.empty())
+    const Model model = loadModel(robot.urdf, robot.parameters);
+    if (const std::string why = startStateProblem(model, robot.q0); !why.empty())
       r.fail("q0", "a start state inside the robot's limits; " + why, r.peek("q0"));
-    robot.gripper_opening = r.nonNegative("gripper_opening");
+    char travel[96];
+    std::snprintf(travel, sizeof travel, "an opening in m within [0, %.4g] (the fingers' travel)", model.gripper_max_opening);
+    robot.gripper_opening = r.within("gripper_opening", 0.0, model.gripper_max_opening, travel);
     r.finish();
     w.robots.push_back(robot);
   }
@@ -72,16 +76,14 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
       unique(o, ob.name);
       const std::string shape = o.choice("shape", {"box", "cylinder"});
       if (shape == "box") {
-        const Vec3 half = o.vector<3>("half_extents");
-        if (!(half.minCoeff() > 0.0)) o.fail("half_extents", "three positive half extents", o.peek("half_extents"));
-        ob.shape = Shape::box(half);
+        ob.shape = Shape::box(o.halfExtents("half_extents"));
       } else {
-        ob.shape = Shape::cylinder(o.positive("radius"), o.positive("half_height"));
+        ob.shape = Shape::cylinder(o.positiveLength("radius"), o.positiveLength("half_height"));
       }
       JsonObject pose = o.object("pose");
       ob.pose = readPose(pose);
-      ob.mass = o.positive("mass");
-      ob.friction = o.positive("friction");
+      ob.mass = o.positiveAtMost("mass", kMaxObjectMass, "a mass in kg, > 0 and at most 1000");
+      ob.friction = o.positiveAtMost("friction", kMaxFrictionCoefficient, "a friction coefficient > 0 and at most 10");
       o.finish();
       w.objects.push_back(ob);
     }
@@ -93,8 +95,10 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
       JsonObject pose = o.object("pose");
       b.pose = readPose(pose);
       b.outer_half_xy = o.vector<2>("outer_half_xy");
-      b.height = o.positive("height");
-      b.wall_thickness = o.positive("wall_thickness");
+      b.height = o.positiveLength("height");
+      b.wall_thickness = o.positiveLength("wall_thickness");
+      if (!(b.outer_half_xy.maxCoeff() <= kMaxDistance))
+        o.fail("outer_half_xy", "half sizes in m of at most 1000", o.peek("outer_half_xy"));
       if (!(b.outer_half_xy.minCoeff() > b.wall_thickness))
         o.fail("outer_half_xy", "half sizes > wall_thickness (" + std::to_string(b.wall_thickness) + " m)",
                o.peek("outer_half_xy"));

@@ -303,7 +303,7 @@ TEST_F(ConfigErrors, WorldNegativeMocapSeed) {
 TEST_F(ConfigErrors, WorldObjectWithAZeroHalfExtent) {
   const fs::path f = world([](json& w) { w["objects"][0]["half_extents"] = {0.02, 0.0, 0.05}; });
   expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/objects/0/half_extents",
-              "three positive half extents");
+              "three half extents in m, each > 0 and at most 1000");
 }
 
 TEST_F(ConfigErrors, WorldBinWallThickerThanTheBin) {
@@ -558,3 +558,51 @@ TEST_F(ConfigErrors, ScenarioSpeedLimitsNotABoolean) {
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f,
               "/acceptance/joint_speed_limits", "true or false");
 }
+
+// Finite but absurd sizes and thresholds (1e308 was simulated, or silently clamped, before).
+TEST_F(ConfigErrors, AgentControlPointRadiusAndShellBeyondTheBound) {
+  const fs::path f = agent([](json& a) { a["controller"]["obstacles"]["control_points"][0]["radius"] = 1e308; });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/obstacles/control_points/0/radius",
+              "a length in m, >= 0 and at most 1000");
+  const fs::path g = agent([](json& a) { a["controller"]["obstacles"]["d_M"] = 1e308; });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(g)), g, "/controller/obstacles/d_M",
+              "a length in m, > 0 and at most 1000");
+  const fs::path h = agent([](json& a) { a["controller"]["obstacles"]["control_points"][0]["offset"] = {0, 1e308, 0}; });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(h)), h, "/controller/obstacles/control_points/0/offset",
+              "each within [-1000, 1000]");
+}
+
+TEST_F(ConfigErrors, AgentTaskThresholdsBeyondWhatAnErrorCanBe) {
+  const fs::path f = agent([](json& a) {
+    a.erase("mission");
+    a["task"] = positionTask(0.3);
+    a["task"]["acceptance"]["final_position_error_m"] = 1e308;
+  });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/task/acceptance/final_position_error_m",
+              "a length in m, > 0 and at most 1000");
+}
+
+TEST_F(ConfigErrors, ScenarioThresholdsAndObstacleSizesBeyondTheBound) {
+  const auto sim = [&](const fs::path& f) {
+    return run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string());
+  };
+  const fs::path f = scenario("exp1_a", [](json& sc) { sc["acceptance"]["final_orientation_error"] = 2.0; });
+  expectError(sim(f), f, "/acceptance/final_orientation_error", "a threshold > 0 and at most 1");
+  const fs::path g = scenario("exp1_a", [](json& sc) { sc["acceptance"]["settle_fraction"] = {0.8, 1e308}; });
+  expectError(sim(g), g, "/acceptance/settle_fraction", "0 <= low <= high <= 1000");
+  const fs::path h = scenario("exp2", [](json& sc) { sc["obstacles"][0]["radius"] = 1e308; });
+  expectError(sim(h), h, "/obstacles/0/radius", "a length in m, > 0 and at most 1000");
+}
+
+TEST_F(ConfigErrors, HubRobotRadiusBeyondTheBound) {
+  const fs::path f = hub([](json& h) { h["robots_as_obstacles"]["base_radius"] = 1e308; });
+  expectError(run(HUB_EXE, common(f)), f, "/robots_as_obstacles/base_radius", "a length in m, > 0 and at most 1000");
+}
+
+// The opening was clamped to the fingers' travel without a word.
+TEST_F(ConfigErrors, WorldGripperOpeningBeyondTheFingers) {
+  const fs::path f = world([](json& w) { w["robots"][0]["gripper_opening"] = 0.5; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/robots/0/gripper_opening",
+              "an opening in m within [0, ");
+}
+

@@ -106,6 +106,8 @@ std::vector<BadCase> badCases() {
        "/frames/bin/nominal_pose/xyz", "each within 1000 m of the origin", "\"xyz\""},
       {"angle_beyond_a_turn", [](ordered_json& m) { m["frames"]["bin"]["nominal_pose"]["rpy"][2] = 1e20; },
        "/frames/bin/nominal_pose/rpy", "each within [-2 pi, 2 pi]", "\"rpy\""},
+      {"start_far_away", [](ordered_json& m) { m["robots"]["robot1"]["start"]["q"][1] = 1e308; },
+       "/robots/robot1/start/q", "a base x and y within 1000 m of the origin", "\"q\""},
       {"urdf_is_a_directory", [](ordered_json& m) { m["robots"]["robot2"]["urdf"] = "."; }, "/robots/robot2/urdf",
        "an existing robot description file (", "\"urdf\""},
       {"robot_id_zero", [](ordered_json& m) { m["robots"]["robot1"]["robot_id"] = 0; }, "/robots/robot1/robot_id",

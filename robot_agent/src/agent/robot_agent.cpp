@@ -99,8 +99,9 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
     t.goal.t_f = task.seconds("t_f");
     t.start_s = task.nonNegativeSeconds("start_s");
     JsonObject acc = task.object("acceptance");
-    t.position_threshold = acc.positive("final_position_error_m");
-    if (t.goal.orientation) t.orientation_threshold = acc.positive("final_orientation_error");
+    t.position_threshold = acc.positiveLength("final_position_error_m");
+    if (t.goal.orientation)
+      t.orientation_threshold = acc.positiveAtMost("final_orientation_error", 1.0, kOrientationThresholdExpected);
     acc.finish();
     task.finish();
     c.task = t;

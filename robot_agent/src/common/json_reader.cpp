@@ -427,6 +427,43 @@ Eigen::Vector3d JsonObject::angles(const std::string& key) {
   return a;
 }
 
+double JsonObject::length(const std::string& key) {
+  return within(key, 0.0, kMaxDistance, "a length in m, >= 0 and at most 1000");
+}
+
+double JsonObject::positiveLength(const std::string& key) {
+  return positiveAtMost(key, kMaxDistance, "a length in m, > 0 and at most 1000");
+}
+
+double JsonObject::positiveAtMost(const std::string& key, double hi, const std::string& expected) {
+  const double d = number(key);
+  if (!(d > 0.0 && d <= hi)) fail(key, expected, peek(key));
+  return d;
+}
+
+Eigen::Vector3d JsonObject::offset(const std::string& key) {
+  const Eigen::Vector3d o = vector<3>(key);
+  if (o.cwiseAbs().maxCoeff() > kMaxDistance) fail(key, "an offset [x, y, z] in m, each within [-1000, 1000]", peek(key));
+  return o;
+}
+
+Eigen::Vector3d JsonObject::halfExtents(const std::string& key) {
+  const Eigen::Vector3d h = vector<3>(key);
+  if (!(h.minCoeff() > 0.0 && h.maxCoeff() <= kMaxDistance))
+    fail(key, "three half extents in m, each > 0 and at most 1000", peek(key));
+  return h;
+}
+
+double JsonObject::angle(const std::string& key) {
+  return within(key, -kMaxAngle, kMaxAngle, "an angle in rad within [-2 pi, 2 pi]");
+}
+
+double JsonObject::within(const std::string& key, double lo, double hi, const std::string& expected) {
+  const double d = number(key);
+  if (!(d >= lo && d <= hi)) fail(key, expected, peek(key));
+  return d;
+}
+
 double JsonObject::gain(const std::string& key) {
   const double g = number(key);
   if (!(g > 0.0 && g <= kMaxGain)) fail(key, "a gain > 0 and at most 1e6", peek(key));

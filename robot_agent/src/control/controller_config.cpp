@@ -1,6 +1,7 @@
 #include "rhid/control/controller_config.hpp"
 
 #include "rhid/common/error.hpp"
+#include "rhid/common/limits.hpp"
 #include "rhid/control/tasks/obstacle_avoidance_task.hpp"
 #include "rhid/control/time_base_generator.hpp"
 
@@ -78,11 +79,11 @@ ControllerConfig readControllerConfig(JsonObject& json) {
       ori.finish();
     }
     JsonObject jl = json.object("joint_limits");
-    h.joint_limit_buffer = jl.positive("buffer");
+    h.joint_limit_buffer = jl.positiveAtMost("buffer", kMaxAngle, "a buffer in rad, > 0 and at most 2 pi");
     jl.finish();
     JsonObject opt = json.object("hqp");
-    h.joint_limit_horizon = opt.positive("joint_limit_horizon");
-    h.regularization = opt.positive("regularization");
+    h.joint_limit_horizon = opt.positiveAtMost("joint_limit_horizon", kMaxSeconds, "a horizon in s, > 0 and at most 1e6");
+    h.regularization = opt.positiveAtMost("regularization", 1.0, "a regularization weight > 0 and at most 1");
     opt.finish();
     if (json.has("posture")) {
       JsonObject p = json.object("posture");
@@ -111,7 +112,7 @@ ControllerConfig readControllerConfig(JsonObject& json) {
     }
   }
   if (json.has("tbg_order")) r.tbg_order = json.integer("tbg_order", 5, TimeBaseGenerator::kMaxOrder);
-  if (json.has("rank_threshold")) r.rank_threshold = json.positive("rank_threshold");
+  if (json.has("rank_threshold")) r.rank_threshold = json.positiveAtMost("rank_threshold", 1.0, "a relative threshold > 0 and at most 1");
   if (json.has("conflict_threshold")) {
     r.conflict_threshold = json.number("conflict_threshold");
     if (!(r.conflict_threshold >= 0.0 && r.conflict_threshold < 1.0)) json.fail("conflict_threshold", "a number in [0, 1)", json.peek("conflict_threshold"));
@@ -131,22 +132,22 @@ ControllerConfig readControllerConfig(JsonObject& json) {
   r.orientation.gains = readGains(ori, cfg.type);
   ori.finish();
   JsonObject jl = json.object("joint_limits");
-  r.joint_limits.buffer = jl.positive("buffer");
-  r.joint_limits.ramp = jl.positive("ramp");
+  r.joint_limits.buffer = jl.positiveAtMost("buffer", kMaxAngle, "a buffer in rad, > 0 and at most 2 pi");
+  r.joint_limits.ramp = jl.positiveAtMost("ramp", kMaxAngle, "a ramp in rad, > 0 and at most 2 pi");
   if (r.joint_limits.ramp > r.joint_limits.buffer) jl.fail("ramp", "a ramp no longer than the buffer (" + std::to_string(r.joint_limits.buffer) + " rad)");
   r.joint_limits.gains = readGains(jl, cfg.type);
   jl.finish();
   if (json.has("obstacles")) {
     JsonObject ob = json.object("obstacles");
-    r.obstacles.d_m = ob.nonNegative("d_m");
-    r.obstacles.d_M = ob.positive("d_M");
+    r.obstacles.d_m = ob.length("d_m");
+    r.obstacles.d_M = ob.positiveLength("d_M");
     if (!(r.obstacles.d_M > r.obstacles.d_m)) ob.fail("d_M", "a number > d_m");
     for (JsonObject& p : ob.objects("control_points")) {
       ControlPointConfig cp;
       cp.name = p.string("name");
       cp.frame = p.string("frame");
-      cp.offset = p.has("offset") ? p.vector<3>("offset") : Vec3::Zero();
-      cp.radius = p.nonNegative("radius");
+      cp.offset = p.has("offset") ? p.offset("offset") : Vec3::Zero();
+      cp.radius = p.length("radius");
       cp.gains = readGains(p, cfg.type);
       p.finish();
       if (r.obstacles.points.size() == static_cast<std::size_t>(ObstacleAvoidanceTask::kMaxPoints))

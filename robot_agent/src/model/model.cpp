@@ -184,6 +184,8 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
             double q_frozen = 0.0;
             if (joint->limits && joint->type != urdf::Joint::CONTINUOUS)
               q_frozen = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
+            if (joint->type == urdf::Joint::PRISMATIC && joint->limits)
+              model.gripper_max_opening += std::max(joint->limits->upper, 0.0);
             visit(child, body, origin * jointMotion(*joint, q_frozen));
           }
         }

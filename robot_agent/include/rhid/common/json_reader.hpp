@@ -88,6 +88,19 @@ class JsonObject {
   Eigen::Vector3d position(const std::string& key);
   // Roll, pitch, yaw [rad]: 3 numbers, each of magnitude at most kMaxAngle.
   Eigen::Vector3d angles(const std::string& key);
+  // A length [m]: >= 0 (or, positiveLength, > 0) and at most kMaxDistance.
+  double length(const std::string& key);
+  double positiveLength(const std::string& key);
+  // An offset [m] (3 numbers, each of magnitude at most kMaxDistance) and half extents [m] (3
+  // numbers, each > 0 and at most kMaxDistance).
+  Eigen::Vector3d offset(const std::string& key);
+  Eigen::Vector3d halfExtents(const std::string& key);
+  // An angle [rad] of magnitude at most kMaxAngle.
+  double angle(const std::string& key);
+  // A number in [lo, hi]; `expected` says what it is ("a threshold > 0 and at most 1", ...).
+  double within(const std::string& key, double lo, double hi, const std::string& expected);
+  // A number in (0, hi].
+  double positiveAtMost(const std::string& key, double hi, const std::string& expected);
   // A control gain: > 0 (or, gainOrZero, >= 0) and at most kMaxGain.
   double gain(const std::string& key);
   double gainOrZero(const std::string& key);

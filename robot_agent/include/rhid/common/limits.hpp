@@ -23,4 +23,15 @@ inline constexpr double kMaxAngle = 6.283185307179586;
 // 1 kHz, below what would overflow a torque.
 inline constexpr double kMaxGain = 1e6;
 
+// An acceptance threshold on the orientation error |e_xi| = sin(angle / 2), which is at most 1.
+inline constexpr const char* kOrientationThresholdExpected =
+    "a threshold > 0 and at most 1 (the orientation error |e_xi| = sin(angle / 2) is at most 1)";
+
+// The latest settle time a scenario's acceptance may ask for, as a fraction of t_f.
+inline constexpr double kMaxSettleFraction = 1e3;
+
+// The heaviest loose object of a world file [kg], and its largest friction coefficient.
+inline constexpr double kMaxObjectMass = 1e3;
+inline constexpr double kMaxFrictionCoefficient = 10.0;
+
 }  // namespace rhid
