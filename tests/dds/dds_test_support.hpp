@@ -42,6 +42,7 @@ inline constexpr int kDeadline = 140;      // +0..3
 inline constexpr int kSockets = 150;       // +0..1 per vendor
 inline constexpr int kInProcess = 160;     // +0..9
 inline constexpr int kProbeCli = 170;
+inline constexpr int kRenewedReader = 171;  // +0..3
 inline constexpr int kPartitions = 175;    // +0..3
 }  // namespace domains
 

@@ -5,7 +5,9 @@
 //   - keyed instances stay distinct; a dispose ends the instance (not Cyclone -> Fast, see
 //     the skipped case);
 //   - a transient-local late joiner gets the last sample of every key;
-//   - a killed writer loses liveliness at the reader, a paused one misses its deadline.
+//   - a killed writer loses liveliness at the reader, a paused one misses its deadline;
+//   - a reader created anew in place of another (the agent's remedy for a silent hub reader)
+//     matches the writer again and receives its samples.
 // Nothing waits by sleeping: the test waits for the probe's JSON events and for reader
 // callbacks, each with a timeout.
 
@@ -300,6 +302,39 @@ TEST_P(Interop, PausedWriterMissesDeadlinesAndComesBack) {
   EXPECT_EQ(commands.status().matched, 1);
   EXPECT_TRUE(events.waitFor([&] { return commands.status().alive_writers == 1; }, 3s))
       << "writer did not come back alive after SIGCONT";
+}
+
+// What robot_agent does with a hub reader that delivered nothing: the Reader is assigned a new
+// one on the same topic. The old endpoint goes, the new one is matched and receives.
+TEST_P(Interop, AReaderCreatedAnewMatchesAgainAndReceives) {
+  const Pairing pr = GetParam();
+  const int domain = domains::kRenewedReader + pr.index;
+  Signal data;
+  Participant p(pr.reader, domain);
+  Reader<msg::RobotPose> poses = p.createReader<msg::RobotPose>();
+  poses.onDataAvailable([&] { data.notify(); });
+  ChildProcess pub(probe({"pub", "RobotPose", "--dds", v(pr.writer), "--domain", std::to_string(domain), "--keys", "1",
+                          "--count", "0", "--rate", "200", "--quiet"}));
+  std::vector<msg::RobotPose> got;
+  const auto received = [&](Reader<msg::RobotPose>& r) {
+    return data.waitFor(
+        [&] {
+          got.clear();
+          r.take(got);
+          return r.status().taken > 5;
+        },
+        15s);
+  };
+  ASSERT_TRUE(received(poses)) << pub.diagnostics();
+  EXPECT_EQ(poses.status().matched, 1);
+
+  const TopicSpec spec = poses.topic();
+  poses = p.createReader<msg::RobotPose>(spec);
+  EXPECT_EQ(poses.status().taken, 0u);  // a new endpoint, with its own counts
+  poses.onDataAvailable([&] { data.notify(); });
+  ASSERT_TRUE(received(poses)) << pub.diagnostics();
+  EXPECT_EQ(poses.status().matched, 1);
+  EXPECT_EQ(poses.topic().name, spec.name);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllPairings, Interop, ::testing::ValuesIn(allPairings()),

@@ -405,6 +405,30 @@ int main(int argc, char** argv) {
     };
     long waits_for_hub = 0, waits_for_peers = 0;
     double input_wait_s = 0.0;
+    // A hub reader that has delivered nothing at all after kSilentReader of waiting is created
+    // anew, once: a fresh endpoint is announced and matched again. Seen once, unexplained: a
+    // Cyclone agent's RobotPose reader never received the Fast DDS hub's poses while every
+    // other pair matched (docs/dds-topics.md, "Lockstep").
+    constexpr auto kSilentReader = 5s;
+    bool hub_readers_renewed = false;
+    const auto readerState = [](const dds::ReaderStatus& s) {
+      return "its reader matched " + std::to_string(s.matched) + " writer(s) and took " + std::to_string(s.taken) +
+             " sample(s)";
+    };
+    auto renewSilentHubReaders = [&]() {
+      hub_readers_renewed = true;
+      const auto renew = [&](auto& reader, const char* what) {
+        const dds::ReaderStatus s = reader.status();
+        if (s.taken > 0) return;
+        log->warn("no {} from the hub after {} s ({}): creating the reader anew", what,
+                  std::chrono::duration_cast<std::chrono::seconds>(kSilentReader).count(), readerState(s));
+        const dds::TopicSpec spec = reader.topic();
+        reader = p->createReader<typename std::remove_reference_t<decltype(reader)>::Message>(spec);
+      };
+      renew(poses, "robot pose");
+      renew(obstacle_sets, "obstacle set");
+      if (mission_task) renew(target_frames, "target frame");
+    };
 
     bool sim_seen = false, sim_gone = false;
     bool sim_lapsing = false;           // sim_world's clock has no live writer ...
@@ -507,9 +531,9 @@ int main(int argc, char** argv) {
             if (!hub_ok) {
               what = "the hub's data for mocap frame " + std::to_string(js->mocap_frame) + ": ";
               if (!have_pose || pose.frame_number < js->mocap_frame) {
-                what += "robot " + std::to_string(robot_id) + "'s pose";
+                what += "robot " + std::to_string(robot_id) + "'s pose; " + readerState(poses.status());
               } else if (!have_set || set.frame_number < js->mocap_frame) {
-                what += "the obstacle set";
+                what += "the obstacle set; " + readerState(obstacle_sets.status());
               } else {
                 std::string names;
                 bool never = false;
@@ -527,6 +551,7 @@ int main(int argc, char** argv) {
             process::writeResult(opt, name, {{"passed", false}, {"error", "hub or peer missing"}});
             return 3;
           }
+          if (!hub_ok && !hub_readers_renewed && Clock::now() - wait_start > kSilentReader) renewSilentHubReaders();
           // Wake on what is missing.
           if (!hub_ok) {
             if (!have_pose || pose.frame_number < js->mocap_frame) poses.waitForData(1ms);

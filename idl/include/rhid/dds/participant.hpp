@@ -104,6 +104,7 @@ class Writer {
 template <TopicType T>
 class Reader {
  public:
+  using Message = T;
   Reader() = default;
   explicit Reader(std::unique_ptr<detail::ReaderImpl> impl) : impl_(std::move(impl)) {}
 
