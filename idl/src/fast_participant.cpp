@@ -1,4 +1,9 @@
 // Fast DDS backend (DomainParticipantFactory / DataWriter / DataReader API, 2.9).
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,6 +25,8 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include "backend.hpp"
 #include "fast_types.hpp"
@@ -112,6 +119,49 @@ fdds::DomainParticipantQos participantQos(const std::string& config_file, const 
   throw Error(std::string("fast: the shipped profile has no participant profile '") + kProfileName + "'");
 }
 
+// The IPv4 addresses of this host's interfaces (of this network namespace), as strings.
+std::vector<std::string> localIpv4Addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return out;
+  for (const ifaddrs* a = list; a; a = a->ifa_next) {
+    if (!a->ifa_addr || a->ifa_addr->sa_family != AF_INET) continue;
+    char buf[INET_ADDRSTRLEN];
+    if (inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(a->ifa_addr)->sin_addr, buf, sizeof buf))
+      out.emplace_back(buf);
+  }
+  freeifaddrs(list);
+  return out;
+}
+
+// Fast DDS 2.9 logs "All whitelist interfaces were filtered out" for a whitelist address this
+// host does not have, and then creates a participant that can neither send nor receive: a
+// process given another host's profile would wait for its peers in silence. Cyclone refuses
+// such a config itself. So: every IPv4 address of the UDPv4 transports' whitelists and of the
+// unicast locators must be one of this host's.
+void requireLocalAddresses(const fdds::DomainParticipantQos& qos, const std::string& source) {
+  const std::vector<std::string> local = localIpv4Addresses();
+  const auto check = [&](const std::string& address, const std::string& where) {
+    in_addr parsed{};
+    if (inet_pton(AF_INET, address.c_str(), &parsed) != 1 || parsed.s_addr == htonl(INADDR_ANY)) return;
+    if (std::find(local.begin(), local.end(), address) != local.end()) return;
+    std::string have;
+    for (const std::string& l : local) have += (have.empty() ? "" : ", ") + l;
+    throw Error("fast: " + source + ": " + where + ": " + address + " is not an address of this host (it has " +
+                (have.empty() ? std::string("none") : have) + ")");
+  };
+  for (const auto& t : qos.transport().user_transports)
+    if (const auto* udp = dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(t.get()))
+      for (const std::string& a : udp->interfaceWhiteList) check(a, "the UDPv4 transport's interfaceWhiteList");
+  using eprosima::fastrtps::rtps::IPLocator;
+  const auto locators = [&](const auto& list, const std::string& what) {
+    for (const auto& l : list)
+      if (l.kind == LOCATOR_KIND_UDPv4) check(IPLocator::toIPv4string(l), what);
+  };
+  locators(qos.wire_protocol().default_unicast_locator_list, "defaultUnicastLocatorList");
+  locators(qos.wire_protocol().builtin.metatrafficUnicastLocatorList, "metatrafficUnicastLocatorList");
+}
+
 // A collection that only ever holds loans from the reader.
 class LoanedSamples final : public fdds::LoanableCollection {
  protected:
@@ -123,6 +173,7 @@ class FastParticipant final : public detail::ParticipantImpl, public std::enable
   FastParticipant(int domain, const std::string& config_file, const std::string& shipped_xml,
                   const std::string& name) {
     fdds::DomainParticipantQos qos = participantQos(config_file, shipped_xml);
+    requireLocalAddresses(qos, config_file.empty() ? std::string(shippedConfigPath(Vendor::Fast)) : config_file);
     qos.name(name);
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, nullptr,

@@ -20,3 +20,10 @@ target_compile_definitions(test_config_errors PRIVATE SIM_WORLD_EXE="$<TARGET_FI
                            HUB_EXE="$<TARGET_FILE:hub>" ROBOT_AGENT_EXE="$<TARGET_FILE:robot_agent>"
                            RHID_LAUNCH_EXE="$<TARGET_FILE:rhid_launch>")
 add_dependencies(test_config_errors sim_world hub robot_agent rhid_launch)
+
+# Two hosts as two network namespaces the test creates and removes (root and iproute2; skipped
+# without them): the distributed Exp. 1 with the shipped two-host DDS configs, every pairing.
+rhid_add_gtest(test_two_hosts LABEL "distributed" SOURCES test_two_hosts.cpp LIBS rhid_process_harness TIMEOUT 600)
+target_compile_definitions(test_two_hosts PRIVATE SIM_WORLD_EXE="$<TARGET_FILE:sim_world>" HUB_EXE="$<TARGET_FILE:hub>"
+                           ROBOT_AGENT_EXE="$<TARGET_FILE:robot_agent>")
+add_dependencies(test_two_hosts sim_world hub robot_agent)
