@@ -75,7 +75,12 @@ class TwoHosts {
     for (const std::string& s : steps) {
       const CommandResult r = runCommand(s);
       if (r.status != 0) {
-        error_ = "\"" + s + "\" failed (" + std::to_string(r.status) + "): " + r.out;
+        // A machine (a container) that does not let even root make namespaces: skipped, saying
+        // so. Any other failure is the test's.
+        const bool refused = r.out.find("Operation not permitted") != std::string::npos ||
+                             r.out.find("Permission denied") != std::string::npos;
+        (refused && &s == &steps[0] ? why_not_ : error_) =
+            "\"" + s + "\" failed (" + std::to_string(r.status) + "): " + r.out;
         return;
       }
     }
