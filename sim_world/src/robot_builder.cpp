@@ -183,7 +183,8 @@ void buildRobot(Robot& robot, const RobotSpec& spec, const WorldConfig& config, 
           if (!joint->limits || !(joint->limits->upper > joint->limits->lower) || !(joint->limits->effort > 0.0))
             throw Error(file + ": finger joint \"" + jn + "\": expected <limit lower upper effort velocity>");
           robot.finger_link[f] = 0;  // placeholder until the Bullet index is known
-          robot.finger_upper = joint->limits->upper;
+          robot.finger_upper = robot.finger_link[1 - f] >= 0 ? std::min(robot.finger_upper, joint->limits->upper)
+                                                             : joint->limits->upper;
           robot.finger_force = spec.finger_force > 0.0 ? spec.finger_force : joint->limits->effort;
           robot.finger_speed = spec.finger_speed > 0.0 ? spec.finger_speed : joint->limits->velocity;
           c.finger = f;

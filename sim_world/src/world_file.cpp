@@ -123,8 +123,8 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
   if (root.has("command_timeout_s")) w.command_timeout_s = root.seconds("command_timeout_s");
   if (root.has("agent_timeout_s")) w.agent_timeout_s = root.seconds("agent_timeout_s");
   if (root.has("peer_timeout_s")) w.peer_timeout_s = root.seconds("peer_timeout_s");
-  if (root.has("solver_iterations")) w.solver_iterations = root.integer("solver_iterations");
-  if (w.solver_iterations < 1) root.fail("solver_iterations", "an integer >= 1");
+  // 50 is the shipped worlds' (docs/sim-world.md); 10000 would already be ~30 ms a step.
+  if (root.has("solver_iterations")) w.solver_iterations = root.integer("solver_iterations", 1, 10000);
   if (root.has("lockstep_command_delay_steps")) {
     w.lockstep_command_delay_steps = root.integer("lockstep_command_delay_steps");
     if (w.lockstep_command_delay_steps != 0 && w.lockstep_command_delay_steps != 1)

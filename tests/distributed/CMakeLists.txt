@@ -5,8 +5,9 @@ rhid_add_gtest(test_distributed LABEL "distributed" SOURCES test_distributed.cpp
 target_compile_definitions(test_distributed PRIVATE RHID_LAUNCH_EXE="$<TARGET_FILE:rhid_launch>"
                            SIM_WORLD_EXE="$<TARGET_FILE:sim_world>" HUB_EXE="$<TARGET_FILE:hub>"
                            ROBOT_AGENT_EXE="$<TARGET_FILE:robot_agent>"
-                           RHID_ALLOC_PROBE="$<TARGET_FILE:rhid_alloc_probe>")
-add_dependencies(test_distributed rhid_launch sim_world hub robot_agent rhid_alloc_probe)
+                           RHID_ALLOC_PROBE="$<TARGET_FILE:rhid_alloc_probe>"
+                           RHID_DDS_PROBE_EXE="$<TARGET_FILE:rhid_dds_probe>")
+add_dependencies(test_distributed rhid_launch sim_world hub robot_agent rhid_alloc_probe rhid_dds_probe)
 
 # The paper's Exp. 5 (two robots, the shipped mission) on Cyclone DDS and across vendors.
 rhid_add_gtest(test_exp5 LABEL "distributed" SOURCES test_exp5.cpp LIBS rhid_process_harness TIMEOUT 1200)

@@ -339,5 +339,45 @@ TEST(Distributed, RealTimeRunsAndReportsItsDeadlineMisses) {
               agent.contains("final_position_error_m") ? std::to_string(agent["final_position_error_m"].get<double>()).c_str() : "-");
 }
 
+// A hub whose data never comes: a probe stands in for it (it reads the mocap frames, so
+// sim_world steps, and writes nothing). After 5 s of waiting the agent creates its hub
+// readers anew, once, saying so; at its peer timeout it names what is missing with the
+// reader's counts, and exits 3.
+TEST(Distributed, AgentCreatesSilentHubReadersAnewThenNamesWhatIsMissing) {
+  ProcessHarness h;
+  RunSpec run;
+  run.write(h, "mutehub");
+  const fs::path dir = h.dir() / "mutehub";
+  json agent_cfg = readJson(dir / "agent.json");
+  agent_cfg["peer_timeout_s"] = 8.0;
+  std::ofstream(dir / "agent.json") << agent_cfg.dump(2);
+  const std::string domain = std::to_string(h.domain());
+  h.start({"fake_hub", {RHID_DDS_PROBE_EXE, "sub", "MocapFrame", "--lockstep", "--dds", "cyclone", "--domain", domain,
+                        "--count", "0", "--timeout", "120", "--quiet"}});
+  h.start({"sim_world", {SIM_WORLD_EXE, "--config", (kExp1 / "world.json").string(), "--domain", domain, "--dds",
+                         "cyclone", "--out", (dir / "out").string(), "--clock", "lockstep", "--duration", "7"}});
+  Process& agent = h.start({"robot_agent", {ROBOT_AGENT_EXE, "--robot", "1", "--config", (dir / "agent.json").string(),
+                                            "--domain", domain, "--dds", "cyclone", "--out", (dir / "out").string()}});
+  const auto e = agent.waitExit(120s);
+  ASSERT_TRUE(e.has_value()) << agent.diagnostics();
+  EXPECT_TRUE(e->exited && e->code == 3) << agent.diagnostics();
+  const std::string err = agent.stderrText();
+  for (const char* what : {"robot pose", "obstacle set"}) {
+    const std::string line = std::string("no ") + what +
+                             " from the hub after 5 s (its reader matched 0 writer(s) and took 0 sample(s)): "
+                             "creating the reader anew";
+    const std::size_t at = err.find(line);
+    EXPECT_NE(at, std::string::npos) << line << "\n" << agent.diagnostics();
+    EXPECT_EQ(err.find(line, at + 1), std::string::npos) << "more than once: " << line;  // once only
+  }
+  EXPECT_NE(err.find("inputs missing after 8 s (the hub's data for mocap frame"), std::string::npos) << err;
+  EXPECT_NE(err.find("robot 1's pose; its reader matched 0 writer(s) and took 0 sample(s))"), std::string::npos) << err;
+  const json r = readJson(dir / "out" / "robot_agent_1.result.json");
+  ASSERT_TRUE(r.is_object()) << agent.diagnostics();
+  EXPECT_FALSE(r["passed"].get<bool>());
+  EXPECT_EQ(r["error"], "hub or peer missing");
+  h.stopAll(5s);
+}
+
 }  // namespace
 }  // namespace rhid::test

@@ -544,7 +544,8 @@ int main(int argc, char** argv) {
                              (frame_stamp[i] < 0 ? " (never received)" : " (late)");
                   }
                 what += "the mission's target frames " + names +
-                        (never ? "; does the hub's config publish them?" : "; the hub is behind");
+                        (never ? "; does the hub's config publish them?" : "; the hub is behind") + "; " +
+                        readerState(target_frames.status());
               }
             }
             log->error("step {}: inputs missing after {:.0f} s ({})", js->step, cfg.peer_timeout_s, what);

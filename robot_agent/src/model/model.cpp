@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <set>
 #include <urdf_parser/urdf_parser.h>
 
@@ -148,6 +149,7 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
     b.axis = base_axes[i];
   }
 
+  double finger_upper = std::numeric_limits<double>::infinity();  // the smallest finger travel
   // Walk the tree, lumping fixed and frozen links into the body that carries them.
   std::function<void(const urdf::LinkConstSharedPtr&, int, const Pose&)> visit =
       [&](const urdf::LinkConstSharedPtr& link, int body, const Pose& link_in_body) {
@@ -185,12 +187,14 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
             if (joint->limits && joint->type != urdf::Joint::CONTINUOUS)
               q_frozen = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
             if (joint->type == urdf::Joint::PRISMATIC && joint->limits)
-              model.gripper_max_opening += std::max(joint->limits->upper, 0.0);
+              finger_upper = std::min(finger_upper, std::max(joint->limits->upper, 0.0));
             visit(child, body, origin * jointMotion(*joint, q_frozen));
           }
         }
       };
   visit(root, kNumBaseDof - 1, Pose::identity());
+  // Both fingers open by the same amount (sim_world drives each to half the opening).
+  model.gripper_max_opening = std::isfinite(finger_upper) ? 2.0 * finger_upper : 0.0;
   for (int i = 0; i < kNv; ++i)
     if (model.bodies[i].parent != i - 1) throw Error(file + ": internal error: bodies are not a chain");
 

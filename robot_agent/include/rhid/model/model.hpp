@@ -68,8 +68,8 @@ class Model {
   BaseGeometry base;
   std::string root_link;
   Vec3 gravity{0.0, 0.0, -9.81};
-  // The gripper's widest opening [m]: the sum of the upper limits of the frozen prismatic
-  // (finger) joints; 0 for a robot without fingers.
+  // The gripper's widest opening [m]: twice the smallest upper limit of the frozen prismatic
+  // (finger) joints, each finger opening by half; 0 for a robot without fingers.
   double gripper_max_opening = 0.0;
 
   // Index of a frame by link name; throws rhid::Error naming the model and the known frames.
