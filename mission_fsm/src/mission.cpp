@@ -38,6 +38,7 @@ MissionTime readTime(JsonObject& o, const std::string& key, bool positive) {
   const double ms = v * 1000.0;
   if (std::abs(ms - std::round(ms)) > 1e-6)
     o.fail(key, "a multiple of 0.001 s (the 1 kHz mission clock)", o.peek(key));
+  if (positive && std::llround(ms) < 1) o.fail(key, "a time in seconds of at least 0.001 (one mission tick)", o.peek(key));
   return static_cast<MissionTime>(std::llround(ms)) * kTickNs;
 }
 

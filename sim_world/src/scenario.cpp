@@ -132,7 +132,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
   }
   robot.finish();
 
-  s.goal.t_f = root.seconds("t_f");
+  s.goal.t_f = root.within("t_f", 1e-3, kMaxSeconds, "a convergence time in seconds, at least 0.001 (one control step) and at most 1e6");
   s.duration = root.seconds("duration");
   if (s.duration < s.goal.t_f) root.fail("duration", "a duration >= t_f");
   JsonObject goal = root.object("goal");
@@ -166,6 +166,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
   JsonObject ctl = root.object("controller");
   s.controller = readControllerConfig(ctl);
   requireKnownFrames(s.controller, nominal, ctl);
+  requireBufferFitsTheJoints(s.controller, nominal, ctl);
   if (s.measure_from_plant)
     requireEndEffectorFrames(s.controller, ctl,
                              "\"measurement\": \"plant\" measures the end_effector link; \"forward_kinematics\" "

@@ -108,7 +108,7 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
       w.bins.push_back(b);
     }
   JsonObject m = root.object("mocap");
-  w.mocap.rate_hz = m.positive("rate_hz");
+  w.mocap.rate_hz = m.within("rate_hz", 1.0, 1000.0, "a rate of at least 1 Hz and at most 1000 Hz (the simulation step)");
   w.mocap.latency_s = m.nonNegative("latency_s");
   // (sim_world keeps the frames in flight in a ring sized by the latency.)
   if (w.mocap.latency_s > 1.0) m.fail("latency_s", "a latency of at most 1 s", m.peek("latency_s"));
@@ -119,7 +119,6 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
     m.fail("orientation_noise_rad", "a noise of at most pi rad", m.peek("orientation_noise_rad"));
   w.mocap.seed = static_cast<unsigned>(m.integer("seed", 0, std::numeric_limits<int>::max()));
   m.finish();
-  if (w.mocap.rate_hz > 1000.0) root.fail("mocap", "a rate of at most 1000 Hz (the simulation step)");
   if (root.has("command_timeout_s")) w.command_timeout_s = root.seconds("command_timeout_s");
   if (root.has("agent_timeout_s")) w.agent_timeout_s = root.seconds("agent_timeout_s");
   if (root.has("peer_timeout_s")) w.peer_timeout_s = root.seconds("peer_timeout_s");

@@ -606,3 +606,30 @@ TEST_F(ConfigErrors, WorldGripperOpeningBeyondTheFingers) {
               "an opening in m within [0, ");
 }
 
+// What the second fuzzing pass found accepted (2026-12-19).
+TEST_F(ConfigErrors, JointLimitBufferWiderThanAJointNamesTheField) {
+  const auto sim = [&](const fs::path& f) {
+    return run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string());
+  };
+  // The hqp controller ran with it (and "passed"); rhid refused it without naming the file.
+  for (const char* name : {"exp4_hqp", "exp2"}) {
+    const fs::path f = scenario(name, [](json& sc) { sc["controller"]["joint_limits"]["buffer"] = 1.5; });
+    expectError(sim(f), f, "/controller/joint_limits/buffer", "a joint-limit buffer below half of every arm joint's range");
+  }
+}
+
+TEST_F(ConfigErrors, TimesAndRatesBelowOneStep) {
+  const fs::path f = scenario("exp1_a", [](json& sc) { sc["t_f"] = 1e-300; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f, "/t_f",
+              "at least 0.001 (one control step)");
+  const fs::path w = world([](json& j) { j["mocap"]["rate_hz"] = 1e-300; });
+  expectError(run(SIM_WORLD_EXE, common(w) + " --clock lockstep"), w, "/mocap/rate_hz", "a rate of at least 1 Hz");
+}
+
+// Two names that differ after a NUL arrive as one on the wire (DDS strings end at the NUL).
+TEST_F(ConfigErrors, ANameWithAControlCharacter) {
+  const fs::path f = world([](json& w) { w["obstacles"][0]["name"] = std::string("post\0a", 6); });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/obstacles/0/name",
+              "a string without control characters");
+}
+

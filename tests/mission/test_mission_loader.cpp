@@ -124,6 +124,9 @@ std::vector<BadCase> badCases() {
        "\"t_d\""},
       {"negative_time", [](ordered_json& m) { r1(m, 2)["t_w"] = -1.0; }, "/robots/robot1/states/2/t_w",
        "expected a time in seconds >= 0, got the number -1", "\"t_w\""},
+      // Positive, on the grid, but below one tick: it rounded to 0 and passed validation.
+      {"t_d_below_a_tick", [](ordered_json& m) { r1(m, 0)["t_d"] = 1e-12; }, "/robots/robot1/states/0/t_d",
+       "a time in seconds of at least 0.001 (one mission tick)", "1e-12"},
       {"zero_t_d", [](ordered_json& m) { r2(m, 0)["t_d"] = 0; }, "/robots/robot2/states/0/t_d", "expected a time in seconds > 0",
        "\"t_d\""},
       {"time_off_the_clock_grid", [](ordered_json& m) { r1(m, 0)["t_w"] = 0.0005; }, "/robots/robot1/states/0/t_w",

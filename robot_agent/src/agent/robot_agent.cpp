@@ -80,6 +80,7 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
                            "the agent measures the end_effector link, by mocap or by forward kinematics");
   const Model model = loadModel(c.urdf, loadParameters(c.parameters));
   requireKnownFrames(c.controller, model, ctl);
+  requireBufferFitsTheJoints(c.controller, model, ctl);
   if (root.has("task") == root.has("mission")) root.fail("task", "exactly one of \"task\" (one goal) and \"mission\" (a mission file)");
   if (root.has("task")) {
     JsonObject task = root.object("task");
@@ -96,7 +97,7 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
     if (const std::string why = mission::heightProblem(mission::reachableHeights(model), t.goal.p.z(), 0.0); !why.empty())
       goal.fail("position", "a position the end effector can reach; " + why);
     goal.finish();
-    t.goal.t_f = task.seconds("t_f");
+    t.goal.t_f = task.within("t_f", 1e-3, kMaxSeconds, "a convergence time in seconds, at least 0.001 (one control step) and at most 1e6");
     t.start_s = task.nonNegativeSeconds("start_s");
     JsonObject acc = task.object("acceptance");
     t.position_threshold = acc.positiveLength("final_position_error_m");

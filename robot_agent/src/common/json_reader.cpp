@@ -345,7 +345,12 @@ bool JsonObject::boolean(const std::string& key) {
 std::string JsonObject::string(const std::string& key) {
   const auto& v = at(key);
   if (!v.is_string()) fail(key, "a string", &v);
-  return v.get<std::string>();
+  std::string s = v.get<std::string>();
+  // A NUL or another control character would be cut or garbled on the way (DDS strings end at
+  // the first NUL: two names "a\u0000x" and "a\u0000y" would both arrive as "a").
+  for (const char c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) fail(key, "a string without control characters", &v);
+  return s;
 }
 
 std::string JsonObject::choice(const std::string& key, const std::vector<std::string>& allowed) {

@@ -1,5 +1,7 @@
 #include "rhid/control/controller_config.hpp"
 
+#include <cstdio>
+
 #include "rhid/common/error.hpp"
 #include "rhid/common/limits.hpp"
 #include "rhid/control/tasks/obstacle_avoidance_task.hpp"
@@ -58,6 +60,19 @@ void requireKnownFrames(const ControllerConfig& config, const Model& model, cons
   const auto& points = config.rhid.obstacles.points;
   for (std::size_t i = 0; i < points.size(); ++i)
     require(json.pointer("obstacles") + "/control_points/" + std::to_string(i) + "/frame", points[i].frame);
+}
+
+void requireBufferFitsTheJoints(const ControllerConfig& config, const Model& model, const JsonObject& json) {
+  const double buffer = config.type == "hqp" ? config.hqp.joint_limit_buffer : config.rhid.joint_limits.buffer;
+  for (int j = kNumBaseDof; j < kNv; ++j) {
+    const JointLimits& l = model.limits[j];
+    if (2.0 * buffer < l.upper - l.lower) continue;
+    char range[64];
+    std::snprintf(range, sizeof range, "%.6g", 0.5 * (l.upper - l.lower));
+    json.fail("joint_limits/buffer", "a joint-limit buffer below half of every arm joint's range (" +
+                                  model.bodies[j].joint_name + ": " + range + " rad), got " +
+                                  std::to_string(buffer) + " rad");
+  }
 }
 
 ControllerConfig readControllerConfig(JsonObject& json) {

@@ -72,7 +72,7 @@ class JsonObject {
   int integer(const std::string& key);                      // any value an int holds
   int integer(const std::string& key, int min, int max);    // min <= value <= max
   bool boolean(const std::string& key);
-  std::string string(const std::string& key);
+  std::string string(const std::string& key);  // no control characters (NUL, newline, ...)
   // One of the listed words.
   std::string choice(const std::string& key, const std::vector<std::string>& allowed);
   std::vector<double> numbers(const std::string& key);  // an array of finite numbers

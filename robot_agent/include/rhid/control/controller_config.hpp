@@ -45,6 +45,11 @@ void requireEndEffectorFrames(const ControllerConfig& config, const JsonObject& 
 // otherwise (the model's own error would name only its URDF). `json` as above.
 void requireKnownFrames(const ControllerConfig& config, const Model& model, const JsonObject& json);
 
+// The joint-limit buffer (rhid, pd and hqp) must be below half of every arm joint's range (the
+// two buffers of a joint must not meet): throws an Error naming json's file and
+// `<pointer>/joint_limits` otherwise.
+void requireBufferFitsTheJoints(const ControllerConfig& config, const Model& model, const JsonObject& json);
+
 std::unique_ptr<Controller> makeController(const Model& model, const ControllerConfig& config);
 
 }  // namespace rhid
