@@ -267,7 +267,7 @@ Mission loadMission(const std::filesystem::path& file) {
           try {
             kind = taskKindFromName(name);
           } catch (const Error&) {
-            failAt(s, kp, "expected joint_limits, obstacles, orientation or position, got the unknown task \"" + name + "\"");
+            failAt(s, kp, "expected joint_limits, obstacles, orientation or position, got the unknown task \"" + shortened(name) + "\"");
           }
           for (int j = 0; j < st.num_tasks; ++j)
             if (st.tasks[j] == kind) failAt(s, kp, "expected each task once, got \"" + name + "\" a second time");

@@ -633,3 +633,13 @@ TEST_F(ConfigErrors, ANameWithAControlCharacter) {
               "a string without control characters");
 }
 
+
+// A 100 000-character name was echoed whole in the one-line message.
+TEST_F(ConfigErrors, AVeryLongUnknownNameIsShortenedInTheMessage) {
+  const fs::path f = agent([](json& a) {
+    a["controller"]["obstacles"]["control_points"][0]["frame"] = std::string(100000, 'x');
+  });
+  const Outcome o = run(ROBOT_AGENT_EXE, "--robot 1 " + common(f));
+  expectError(o, f, "/controller/obstacles/control_points/0/frame", "(100000 characters)");
+  EXPECT_LT(o.out.size(), 4000u) << o.out.size();
+}

@@ -229,14 +229,11 @@ std::string jsonWhere(const std::string& file, const JsonLocations* locations, c
   return out;
 }
 
-namespace {
-// A text for a one-line message: a very long one is cut, with its length said.
 std::string shortened(const std::string& text) {
   constexpr std::size_t kMax = 160;
   if (text.size() <= kMax) return text;
   return text.substr(0, kMax) + "... (" + std::to_string(text.size()) + " characters)";
 }
-}  // namespace
 
 std::string describeJson(const nlohmann::json& value) {
   switch (value.type()) {

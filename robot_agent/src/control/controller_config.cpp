@@ -49,7 +49,7 @@ void requireKnownFrames(const ControllerConfig& config, const Model& model, cons
     std::string links;
     for (const auto& f : model.frames) links += (links.empty() ? "" : ", ") + f.name;
     throw Error(json.file() + ": " + pointer + ": expected a link of " + model.urdf_file.string() + " (" + links +
-                "), got \"" + frame + "\"");
+                "), got \"" + shortened(frame) + "\"");
   };
   if (config.type == "hqp") {
     require(json.pointer("position") + "/frame", config.hqp.frame);

@@ -77,9 +77,9 @@ fs::path pathField(JsonObject& o, const std::string& key, const fs::path& base, 
   p = p.lexically_normal();
   std::error_code ec;
   if (executable) {
-    if (!isExecutableFile(p)) o.fail(key, "an executable file (" + p.string() + " is missing or not executable)");
+    if (!isExecutableFile(p)) o.fail(key, "an executable file (" + shortened(p.string()) + " is missing or not executable)");
   } else if (!fs::is_regular_file(p, ec)) {
-    o.fail(key, "an existing file (" + p.string() + " does not exist or is not a regular file)");
+    o.fail(key, "an existing file (" + shortened(p.string()) + " does not exist or is not a regular file)");
   }
   return p;
 }

@@ -47,6 +47,9 @@ struct JsonDocument {
 };
 JsonDocument readJsonDocument(const std::filesystem::path& file);
 
+// A text for a one-line message: one over 160 characters is cut, with its length said.
+std::string shortened(const std::string& text);
+
 // "file:line: /pointer" when the line is known, else "file: /pointer" (the form of every
 // error message of the readers).
 std::string jsonWhere(const std::string& file, const JsonLocations* locations, const std::string& pointer);
