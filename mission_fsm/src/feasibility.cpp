@@ -407,7 +407,16 @@ FeasibilityReport checkFeasibility(const Mission& mission, const std::vector<con
 FeasibilityReport checkFeasibility(const Mission& mission, const CheckOptions& options) {
   std::vector<Model> models;
   models.reserve(mission.robots.size());
-  for (const RobotSpec& r : mission.robots) models.push_back(loadModel(r.urdf, "nominal"));
+  for (const RobotSpec& r : mission.robots) {
+    // "nominal": the parameter file beside the URDF (youbot_nominal.json for youbot.urdf).
+    try {
+      models.push_back(loadModel(r.urdf, "nominal"));
+    } catch (const Error& e) {
+      throw Error(mission.file.string() + ": /robots/" + r.id +
+                  "/urdf: expected a robot model the check can load with the nominal parameters beside it; " +
+                  e.what());
+    }
+  }
   std::vector<const Model*> ptrs;
   for (const Model& m : models) ptrs.push_back(&m);
   return checkFeasibility(mission, ptrs, options);

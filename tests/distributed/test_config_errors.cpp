@@ -643,3 +643,19 @@ TEST_F(ConfigErrors, AVeryLongUnknownNameIsShortenedInTheMessage) {
   expectError(o, f, "/controller/obstacles/control_points/0/frame", "(100000 characters)");
   EXPECT_LT(o.out.size(), 4000u) << o.out.size();
 }
+
+// The mission's feasibility check loads each robot with the nominal parameters beside its
+// URDF: without that file the error named only the missing file.
+TEST_F(ConfigErrors, AgentMissionRobotWithoutNominalParametersNamesTheMission) {
+  const fs::path mission_src = kSource / "configs/missions/pick_and_place.json";
+  json m = readJson(mission_src);
+  for (auto& [id, robot] : m["robots"].items())
+    robot["urdf"] = (mission_src.parent_path() / robot["urdf"].get<std::string>()).lexically_normal().string();
+  fs::create_directories(dir_ / "lone");
+  fs::copy_file(m["robots"]["robot2"]["urdf"].get<std::string>(), dir_ / "lone/youbot.urdf");
+  m["robots"]["robot2"]["urdf"] = (dir_ / "lone/youbot.urdf").string();
+  const fs::path mission_file = write("mission.json", m);
+  const fs::path f = agent([&](json& a) { a["mission"] = mission_file.string(); });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), mission_file, "/robots/robot2/urdf",
+              "expected a robot model the check can load with the nominal parameters beside it");
+}
