@@ -404,19 +404,21 @@ FeasibilityReport checkFeasibility(const Mission& mission, const std::vector<con
   return report;
 }
 
+Model loadNominalModel(const Mission& mission, std::size_t robot) {
+  const RobotSpec& r = mission.robots.at(robot);
+  // "nominal": the parameter file beside the URDF (youbot_nominal.json for youbot.urdf).
+  try {
+    return loadModel(r.urdf, "nominal");
+  } catch (const Error& e) {
+    throw Error(mission.file.string() + ": /robots/" + r.id +
+                "/urdf: expected a robot model the check can load with the nominal parameters beside it; " + e.what());
+  }
+}
+
 FeasibilityReport checkFeasibility(const Mission& mission, const CheckOptions& options) {
   std::vector<Model> models;
   models.reserve(mission.robots.size());
-  for (const RobotSpec& r : mission.robots) {
-    // "nominal": the parameter file beside the URDF (youbot_nominal.json for youbot.urdf).
-    try {
-      models.push_back(loadModel(r.urdf, "nominal"));
-    } catch (const Error& e) {
-      throw Error(mission.file.string() + ": /robots/" + r.id +
-                  "/urdf: expected a robot model the check can load with the nominal parameters beside it; " +
-                  e.what());
-    }
-  }
+  for (std::size_t i = 0; i < mission.robots.size(); ++i) models.push_back(loadNominalModel(mission, i));
   std::vector<const Model*> ptrs;
   for (const Model& m : models) ptrs.push_back(&m);
   return checkFeasibility(mission, ptrs, options);

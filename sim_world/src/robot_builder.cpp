@@ -17,6 +17,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "rhid/common/error.hpp"
+#include "rhid/model/urdf_file.hpp"
 #include "world_impl.hpp"
 
 namespace rhid::sim::detail {
@@ -116,8 +117,7 @@ void buildRobot(Robot& robot, const RobotSpec& spec, const WorldConfig& config, 
   robot.model = std::make_unique<Model>(loadModel(spec.urdf, spec.parameters));
   robot.data = std::make_unique<Data>(*robot.model);
   const Model& model = *robot.model;
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDFFile(file);
-  if (!urdf) throw Error(file + ": not a valid URDF");
+  const urdf::ModelInterfaceSharedPtr urdf = parseUrdfFile(file);
 
   std::set<std::string> arm_joints;
   for (int i = kNumBaseDof; i < kNv; ++i) arm_joints.insert(model.bodies[i].joint_name);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <set>
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
@@ -147,7 +148,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
   }
   // A goal the arm cannot reach from any base pose (above or below its heights, or under the
   // floor) is refused here: the controller would chase it into a singularity.
-  const Model nominal = loadModel(s.urdf, loadParameters(s.nominal));
+  const Model nominal = loadModel(robot, "urdf", s.urdf, loadParameters(s.nominal));
   if (const std::string why = startStateProblem(nominal, s.q0); !why.empty())
     robot.fail("q0", "a start state inside the robot's limits; " + why, robot.peek("q0"));
   if (const std::string why = mission::heightProblem(mission::reachableHeights(nominal), s.goal.p.z(), 0.0); !why.empty())
@@ -157,8 +158,10 @@ Scenario loadScenario(const std::filesystem::path& file) {
   if (root.has("measurement")) s.measure_from_plant = root.choice("measurement", {"plant", "forward_kinematics"}) == "plant";
 
   if (root.has("obstacles")) {
+    std::set<std::string> names;
     for (JsonObject& o : root.objects("obstacles")) {
       ScenarioObstacle ob = readObstacle(o);
+      o.requireUniqueName("name", ob.name, names, "the scenario's obstacles");
       s.obstacles.push_back(ob);
     }
   }

@@ -54,7 +54,7 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
     const std::vector<double> q0 = r.numbers("q0");
     if (q0.size() != static_cast<std::size_t>(kNv)) r.fail("q0", "8 numbers: x, y, yaw, q1..q5");
     for (int i = 0; i < kNv; ++i) robot.q0[i] = q0[i];
-    const Model model = loadModel(robot.urdf, robot.parameters);
+    const Model model = loadModel(r, "urdf", robot.urdf, robot.parameters);
     if (const std::string why = startStateProblem(model, robot.q0); !why.empty())
       r.fail("q0", "a start state inside the robot's limits; " + why, r.peek("q0"));
     char travel[96];
@@ -82,7 +82,7 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
       }
       JsonObject pose = o.object("pose");
       ob.pose = readPose(pose);
-      ob.mass = o.positiveAtMost("mass", kMaxObjectMass, "a mass in kg, > 0 and at most 1000");
+      ob.mass = o.within("mass", kMinMass, kMaxObjectMass, "a mass in kg, at least 1e-4 and at most 1000");
       ob.friction = o.positiveAtMost("friction", kMaxFrictionCoefficient, "a friction coefficient > 0 and at most 10");
       o.finish();
       w.objects.push_back(ob);

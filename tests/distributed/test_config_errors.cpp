@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -303,7 +304,7 @@ TEST_F(ConfigErrors, WorldNegativeMocapSeed) {
 TEST_F(ConfigErrors, WorldObjectWithAZeroHalfExtent) {
   const fs::path f = world([](json& w) { w["objects"][0]["half_extents"] = {0.02, 0.0, 0.05}; });
   expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/objects/0/half_extents",
-              "three half extents in m, each > 0 and at most 1000");
+              "three half extents in m, each at least 1e-6 and at most 1000");
 }
 
 TEST_F(ConfigErrors, WorldBinWallThickerThanTheBin) {
@@ -328,7 +329,7 @@ TEST_F(ConfigErrors, ScenarioDurationBeyondTheLongestRun) {
   // the zero-initialised errors passed the acceptance.
   const fs::path f = scenario("exp4_rhid", [](json& sc) { sc["duration"] = 1e300; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string()), f, "/duration",
-              "a time in seconds, > 0 and at most 1e6");
+              "a time in seconds, at least 0.001 (one control step) and at most 1e6");
 }
 
 // Options: NaN and the infinities are refused (CLI11's own range checks let NaN through), and a
@@ -566,7 +567,7 @@ TEST_F(ConfigErrors, AgentControlPointRadiusAndShellBeyondTheBound) {
               "a length in m, >= 0 and at most 1000");
   const fs::path g = agent([](json& a) { a["controller"]["obstacles"]["d_M"] = 1e308; });
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(g)), g, "/controller/obstacles/d_M",
-              "a length in m, > 0 and at most 1000");
+              "a length in m, at least 1e-6 and at most 1000");
   const fs::path h = agent([](json& a) { a["controller"]["obstacles"]["control_points"][0]["offset"] = {0, 1e308, 0}; });
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(h)), h, "/controller/obstacles/control_points/0/offset",
               "each within [-1000, 1000]");
@@ -579,7 +580,7 @@ TEST_F(ConfigErrors, AgentTaskThresholdsBeyondWhatAnErrorCanBe) {
     a["task"]["acceptance"]["final_position_error_m"] = 1e308;
   });
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/task/acceptance/final_position_error_m",
-              "a length in m, > 0 and at most 1000");
+              "a length in m, at least 1e-6 and at most 1000");
 }
 
 TEST_F(ConfigErrors, ScenarioThresholdsAndObstacleSizesBeyondTheBound) {
@@ -591,12 +592,12 @@ TEST_F(ConfigErrors, ScenarioThresholdsAndObstacleSizesBeyondTheBound) {
   const fs::path g = scenario("exp1_a", [](json& sc) { sc["acceptance"]["settle_fraction"] = {0.8, 1e308}; });
   expectError(sim(g), g, "/acceptance/settle_fraction", "0 <= low <= high <= 1000");
   const fs::path h = scenario("exp2", [](json& sc) { sc["obstacles"][0]["radius"] = 1e308; });
-  expectError(sim(h), h, "/obstacles/0/radius", "a length in m, > 0 and at most 1000");
+  expectError(sim(h), h, "/obstacles/0/radius", "a length in m, at least 1e-6 and at most 1000");
 }
 
 TEST_F(ConfigErrors, HubRobotRadiusBeyondTheBound) {
   const fs::path f = hub([](json& h) { h["robots_as_obstacles"]["base_radius"] = 1e308; });
-  expectError(run(HUB_EXE, common(f)), f, "/robots_as_obstacles/base_radius", "a length in m, > 0 and at most 1000");
+  expectError(run(HUB_EXE, common(f)), f, "/robots_as_obstacles/base_radius", "a length in m, at least 1e-6 and at most 1000");
 }
 
 // The opening was clamped to the fingers' travel without a word.
@@ -624,6 +625,112 @@ TEST_F(ConfigErrors, TimesAndRatesBelowOneStep) {
               "at least 0.001 (one control step)");
   const fs::path w = world([](json& j) { j["mocap"]["rate_hz"] = 1e-300; });
   expectError(run(SIM_WORLD_EXE, common(w) + " --clock lockstep"), w, "/mocap/rate_hz", "a rate of at least 1 Hz");
+}
+
+// Positive but vanishing values (1e-300 s timeouts, lengths and masses) were accepted.
+TEST_F(ConfigErrors, VanishingTimesLengthsAndMassesAreRefused) {
+  const fs::path t = world([](json& w) { w["agent_timeout_s"] = 1e-300; });
+  expectError(run(SIM_WORLD_EXE, common(t) + " --clock lockstep"), t, "/agent_timeout_s",
+              "a time in seconds, at least 0.001 (one control step) and at most 1e6");
+  const fs::path l = hub([](json& h) { h["robots_as_obstacles"]["base_radius"] = 1e-300; });
+  expectError(run(HUB_EXE, common(l)), l, "/robots_as_obstacles/base_radius", "a length in m, at least 1e-6 and at most 1000");
+  const fs::path m = world([](json& w) { w["objects"][0]["mass"] = 1e-300; });
+  expectError(run(SIM_WORLD_EXE, common(m) + " --clock lockstep"), m, "/objects/0/mass",
+              "a mass in kg, at least 1e-4 and at most 1000");
+  const fs::path p = world([](json& w) {
+    w["robots"][0]["payload"] = {{"link", "gripper_palm_link"}, {"mass", 1e-300}, {"com", {0, 0, 0.05}},
+                                 {"inertia", {1e-4, 1e-4, 1e-4, 0, 0, 0}}};
+  });
+  expectError(run(SIM_WORLD_EXE, common(p) + " --clock lockstep"), p, "/robots/0/payload/mass",
+              "a mass of at least 1e-4 and at most 1000 kg");
+  const Outcome o = run(SIM_WORLD_EXE, common(world()) + " --clock lockstep --duration 1e-300");
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find("--duration"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("0.001"), std::string::npos) << o.out;
+}
+
+// A description urdfdom cannot read is an error of the field that names it, with urdfdom's
+// reason on the same line (its lines used to precede the error; a mass="nan" was dropped and
+// the base simulated without its 22 kg).
+TEST_F(ConfigErrors, ABrokenUrdfIsAnErrorOfTheFieldNamingIt) {
+  std::ifstream in(kSource / "configs/robots/youbot.urdf");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("<mass value=\"22.0\"/>");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("<mass value=\"22.0\"/>").size(), "<mass value=\"nan\"/>");
+  const fs::path urdf = dir_ / "youbot.urdf";
+  std::ofstream(urdf) << text;
+  const std::string reason = urdf.string() + ": not a valid URDF: Inertial: mass [nan] is not a float";
+  const fs::path w = world([&](json& j) { j["robots"][1]["urdf"] = urdf.string(); });
+  expectError(run(SIM_WORLD_EXE, common(w) + " --clock lockstep"), w, "/robots/1/urdf", reason);
+  const fs::path a = agent([&](json& j) { j["robot"]["urdf"] = urdf.string(); });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(a)), a, "/robot/urdf", reason);
+  const fs::path sc = scenario("exp1_a", [&](json& j) { j["robot"]["urdf"] = urdf.string(); });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + sc.string() + " --out " + (dir_ / "out").string()), sc, "/robot/urdf",
+              reason);
+}
+
+// The agent's reach check models its own robot from its config (urdf and parameters), not
+// from the parameter file beside the mission's URDF; the other robots, with theirs.
+TEST_F(ConfigErrors, AgentReachCheckUsesItsOwnModel) {
+  fs::create_directories(dir_ / "lone");
+  fs::copy_file(kSource / "configs/robots/youbot.urdf", dir_ / "lone/youbot.urdf");  // no parameters beside it
+  const fs::path mission_file = kExp5 / readJson(kExp5 / "agent_robot1.json")["mission"].get<std::string>();
+  json m = readJson(mission_file);
+  m.erase("$schema");
+  m["robots"]["robot1"]["urdf"] = (dir_ / "lone/youbot.urdf").string();
+  m["robots"]["robot2"]["urdf"] = (kSource / "configs/robots/youbot.urdf").string();
+  const fs::path mf = write("mission.json", m);
+  // robot1's own config loads; alone on its domain it then reports its peers missing (exit 3).
+  const fs::path own = agent([&](json& a) {
+    a["mission"] = mf.string();
+    a["peer_timeout_s"] = 0.5;
+  });
+  const Outcome o = run(ROBOT_AGENT_EXE, "--robot 1 " + common(own));
+  EXPECT_EQ(o.status, 3) << o.out;
+  // robot2 checks robot1's plan with the nominal model beside robot1's URDF, and finds none.
+  const fs::path other = agent([&](json& a) {
+    a["mission"] = mf.string();
+    a["peer_timeout_s"] = 0.5;
+  });
+  const Outcome p = run(ROBOT_AGENT_EXE, "--robot 2 " + common(other));
+  EXPECT_EQ(p.status, 2) << p.out;
+  EXPECT_NE(p.out.find(mf.string() + ": /robots/robot1/urdf"), std::string::npos) << p.out;
+}
+
+// Names that telemetry and logs tell apart: empty or repeated ones were accepted.
+TEST_F(ConfigErrors, ObstacleAndControlPointNamesAreNonEmptyAndUnique) {
+  const auto sim = [&](const fs::path& f) {
+    return run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string());
+  };
+  const fs::path f = scenario("exp2", [](json& sc) { sc["obstacles"][1]["name"] = sc["obstacles"][0]["name"]; });
+  expectError(sim(f), f, "/obstacles/1/name", "a name used once among the scenario's obstacles");
+  const fs::path g = scenario("exp2", [](json& sc) { sc["obstacles"][0]["name"] = ""; });
+  expectError(sim(g), g, "/obstacles/0/name", "a non-empty name");
+  const fs::path h = agent([](json& a) {
+    auto& points = a["controller"]["obstacles"]["control_points"];
+    points[1]["name"] = points[0]["name"];
+  });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(h)), h, "/controller/obstacles/control_points/1/name",
+              "a name used once among the control points");
+  const fs::path k = scenario("exp2", [](json& sc) { sc["controller"]["obstacles"]["control_points"][0]["name"] = ""; });
+  expectError(sim(k), k, "/controller/obstacles/control_points/0/name", "a non-empty name");
+}
+
+// A mission start state outside the joint limits is one error line naming the field (a warning
+// of the feasibility check came first).
+TEST_F(ConfigErrors, AgentMissionStartOutsideTheLimitsIsOneLine) {
+  const fs::path mission_file = kExp5 / readJson(kExp5 / "agent_robot1.json")["mission"].get<std::string>();
+  json m = readJson(mission_file);
+  m.erase("$schema");
+  for (auto& [id, r] : m["robots"].items()) r["urdf"] = (kSource / "configs/robots/youbot.urdf").string();
+  m["robots"]["robot1"]["start"]["q"][4] = 5.0;  // arm_joint_2, range [0, 2.705]
+  const fs::path mf = write("mission.json", m);
+  const fs::path a = agent([&](json& j) { j["mission"] = mf.string(); });
+  const Outcome o = run(ROBOT_AGENT_EXE, "--robot 1 " + common(a));
+  EXPECT_EQ(o.status, 2) << o.out;
+  EXPECT_NE(o.out.find(mf.string() + ": /robots/robot1/start/q/4: expected arm_joint_2 within"), std::string::npos) << o.out;
+  EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
 }
 
 // Two names that differ after a NUL arrive as one on the wire (DDS strings end at the NUL).

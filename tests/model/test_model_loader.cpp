@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include "random_state.hpp"
 #include "rhid/common/error.hpp"
@@ -111,7 +112,7 @@ TEST(ModelLoader, ParameterFileErrorsNameFileAndField) {
       {R"({"name": "x", "links": {"arm_link_9": {"mass": 1, "com": [0,0,0], "inertia": [1,1,1,0,0,0]}}, "joints": {}, "payload": null})",
        "/links/arm_link_9: no link named"},
       {R"({"name": "x", "links": {"arm_link_2": {"mass": -1, "com": [0,0,0], "inertia": [1,1,1,0,0,0]}}, "joints": {}, "payload": null})",
-       "/links/arm_link_2/mass: expected a number > 0"},
+       "/links/arm_link_2/mass: expected a mass of at least 1e-4 and at most 1000 kg"},
       {R"({"name": "x", "links": {"arm_link_2": {"mass": 1, "com": [0,0], "inertia": [1,1,1,0,0,0]}}, "joints": {}, "payload": null})",
        "/links/arm_link_2/com: expected an array of 3 numbers"},
       {R"({"name": "x", "links": {"arm_link_2": {"mass": 1, "com": [0,0,0], "inertia": [1,1,5,0,0,0]}}, "joints": {}, "payload": null})",
@@ -150,4 +151,39 @@ TEST(ModelLoader, WheelWithoutASpeedLimitIsRefused) {
   EXPECT_NE(e.find(path), std::string::npos) << e;
   EXPECT_NE(e.find("wheel \""), std::string::npos) << e;
   EXPECT_NE(e.find("both > 0"), std::string::npos) << e;
+}
+
+// urdfdom logs a "nan" or "inf" it cannot read and, for an <inertial>, goes on without it (the
+// base lost its 22 kg): its errors are the loader's, on one line. Finite numbers out of any
+// physical range urdfdom takes; the loader refuses them, naming the file and the link or joint.
+TEST(ModelLoader, NonFiniteAndOutOfRangeUrdfNumbersAreRefused) {
+  std::ifstream in(kUrdf);
+  const std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  struct Case {
+    std::string from, to, expect;
+  };
+  const std::vector<Case> cases = {
+      {"<mass value=\"22.0\"/>", "<mass value=\"nan\"/>", "not a valid URDF: Inertial: mass [nan] is not a float"},
+      {"<mass value=\"22.0\"/>", "<mass value=\"1e300\"/>",
+       "link \"base_link\": expected an <inertial> with a finite mass of at least 0 and at most 1000 kg"},
+      {"<mass value=\"22.0\"/>", "<mass value=\"-22.0\"/>", "link \"base_link\": expected an <inertial>"},
+      {"ixx=\"0.166204\"", "ixx=\"1e300\"", "finite inertia entries of at most 1e4"},
+      {"ixx=\"0.166204\"", "ixx=\"inf\"", "not a valid URDF: Inertial: inertia element ixx is not a valid double"},
+      {"upper=\"2.70526\"", "upper=\"nan\"", "not a valid URDF: upper value (nan) is not a valid float"},
+      {"upper=\"2.70526\"", "upper=\"-1\"", "joint \"arm_joint_2\": expected <limit> with finite lower < upper"},
+      {"effort=\"9.5\" velocity=\"1.570796\"", "effort=\"inf\" velocity=\"1.570796\"",
+       "not a valid URDF: effort value (inf) is not a valid float"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    std::string text = urdf;
+    const std::size_t at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, c.from.size(), c.to);
+    const std::string path = writeTemp("youbot_non_finite_" + std::to_string(k++) + ".urdf", text);
+    const std::string e = errorOf([&] { loadModel(path, RobotParameters{}); });
+    EXPECT_NE(e.find(path), std::string::npos) << c.to << ": " << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << c.to << ": " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
 }

@@ -71,6 +71,7 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   JsonObject robot = root.object("robot");
   c.urdf = existing(robot, "urdf");
   c.parameters = existing(robot, "parameters");
+  const Model model = loadModel(robot, "urdf", c.urdf, loadParameters(c.parameters));
   robot.finish();
   c.clock = root.choice("clock", {"lockstep", "real_time"});
   JsonObject ctl = root.object("controller");
@@ -78,7 +79,6 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   c.measure_mocap = root.choice("measurement", {"mocap", "forward_kinematics"}) == "mocap";
   requireEndEffectorFrames(c.controller, ctl,
                            "the agent measures the end_effector link, by mocap or by forward kinematics");
-  const Model model = loadModel(c.urdf, loadParameters(c.parameters));
   requireKnownFrames(c.controller, model, ctl);
   requireBufferFitsTheJoints(c.controller, model, ctl);
   if (root.has("task") == root.has("mission")) root.fail("task", "exactly one of \"task\" (one goal) and \"mission\" (a mission file)");
@@ -154,8 +154,10 @@ int toControllerObstacles(const msg::ObstacleSet& set, int robot_id, std::array<
 
 // The mission's feasibility check (rhid_mission check) for this robot's states, at load: a
 // target no arm configuration reaches in height (or under the floor) is an error; the other
-// findings (speed and torque estimates, the rough inverse kinematics) are warnings.
-void refuseTargetsOutOfReach(const mission::Mission& m, int robot_id, spdlog::logger& log) {
+// findings (speed and torque estimates, the rough inverse kinematics) are warnings. This
+// robot is checked with the agent's own model (its config's urdf and parameters), the
+// mission's other robots, whose plans its targets may follow, with their nominal models.
+void refuseTargetsOutOfReach(const mission::Mission& m, int robot_id, const Model& own, spdlog::logger& log) {
   const int index = [&] {
     for (std::size_t i = 0; i < m.robots.size(); ++i)
       if (m.robots[i].robot_id == robot_id) return static_cast<int>(i);
@@ -163,7 +165,18 @@ void refuseTargetsOutOfReach(const mission::Mission& m, int robot_id, spdlog::lo
   }();
   if (index < 0) return;  // MissionTask names the missing robot
   const std::string& id = m.robots[index].id;
-  const mission::FeasibilityReport report = mission::checkFeasibility(m);
+  std::vector<Model> others;
+  others.reserve(m.robots.size());
+  std::vector<const Model*> models;
+  for (std::size_t i = 0; i < m.robots.size(); ++i) {
+    if (static_cast<int>(i) == index) {
+      models.push_back(&own);
+      continue;
+    }
+    others.push_back(mission::loadNominalModel(m, i));
+    models.push_back(&others.back());
+  }
+  const mission::FeasibilityReport report = mission::checkFeasibility(m, models);
   for (const mission::StateCheck& s : report.states) {
     if (s.robot != id || s.feasible) continue;
     if (s.out_of_reach)
@@ -198,8 +211,10 @@ int main(int argc, char** argv) {
       task = std::make_unique<agent::GoalTask>(*controller, *cfg.task);
     } else {
       mission = mission::loadMission(cfg.mission);
-      refuseTargetsOutOfReach(*mission, robot_id, *log);
+      // The task first: it refuses a start state outside the joint limits, naming the field,
+      // before the check below would report the same as one state's warning.
       auto mt = std::make_unique<agent::MissionTask>(*mission, robot_id, model, static_cast<RhidController&>(*controller));
+      refuseTargetsOutOfReach(*mission, robot_id, model, *log);
       mission_task = mt.get();
       task = std::move(mt);
     }

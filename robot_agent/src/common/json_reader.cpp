@@ -300,7 +300,8 @@ double JsonObject::nonNegative(const std::string& key) {
 
 double JsonObject::seconds(const std::string& key) {
   const double d = number(key);
-  if (!(d > 0.0) || d > kMaxSeconds) fail(key, "a time in seconds, > 0 and at most 1e6", &value_.at(key));
+  if (!(d >= kMinSeconds) || d > kMaxSeconds)
+    fail(key, "a time in seconds, at least 0.001 (one control step) and at most 1e6", &value_.at(key));
   return d;
 }
 
@@ -337,6 +338,12 @@ bool JsonObject::boolean(const std::string& key) {
   const auto& v = at(key);
   if (!v.is_boolean()) fail(key, "true or false", &v);
   return v.get<bool>();
+}
+
+void JsonObject::requireUniqueName(const std::string& key, const std::string& name, std::set<std::string>& used,
+                                   const std::string& among) const {
+  if (name.empty()) fail(key, "a non-empty name", peek(key));
+  if (!used.insert(name).second) fail(key, "a name used once among " + among + " (\"" + shortened(name) + "\" repeats)");
 }
 
 std::string JsonObject::string(const std::string& key) {
@@ -434,7 +441,7 @@ double JsonObject::length(const std::string& key) {
 }
 
 double JsonObject::positiveLength(const std::string& key) {
-  return positiveAtMost(key, kMaxDistance, "a length in m, > 0 and at most 1000");
+  return within(key, kMinLength, kMaxDistance, "a length in m, at least 1e-6 and at most 1000");
 }
 
 double JsonObject::positiveAtMost(const std::string& key, double hi, const std::string& expected) {
@@ -451,8 +458,8 @@ Eigen::Vector3d JsonObject::offset(const std::string& key) {
 
 Eigen::Vector3d JsonObject::halfExtents(const std::string& key) {
   const Eigen::Vector3d h = vector<3>(key);
-  if (!(h.minCoeff() > 0.0 && h.maxCoeff() <= kMaxDistance))
-    fail(key, "three half extents in m, each > 0 and at most 1000", peek(key));
+  if (!(h.minCoeff() >= kMinLength && h.maxCoeff() <= kMaxDistance))
+    fail(key, "three half extents in m, each at least 1e-6 and at most 1000", peek(key));
   return h;
 }
 

@@ -1,6 +1,7 @@
 #include "rhid/control/controller_config.hpp"
 
 #include <cstdio>
+#include <set>
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/limits.hpp"
@@ -157,9 +158,11 @@ ControllerConfig readControllerConfig(JsonObject& json) {
     r.obstacles.d_m = ob.length("d_m");
     r.obstacles.d_M = ob.positiveLength("d_M");
     if (!(r.obstacles.d_M > r.obstacles.d_m)) ob.fail("d_M", "a number > d_m");
+    std::set<std::string> names;
     for (JsonObject& p : ob.objects("control_points")) {
       ControlPointConfig cp;
       cp.name = p.string("name");
+      p.requireUniqueName("name", cp.name, names, "the control points");
       cp.frame = p.string("frame");
       cp.offset = p.has("offset") ? p.offset("offset") : Vec3::Zero();
       cp.radius = p.length("radius");

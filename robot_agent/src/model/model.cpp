@@ -5,15 +5,20 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <set>
+#include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include "rhid/common/error.hpp"
+#include "rhid/common/json_reader.hpp"
 #include "rhid/common/limits.hpp"
+#include "rhid/model/urdf_file.hpp"
 
 namespace rhid {
 
 namespace {
+
 
 Pose toPose(const urdf::Pose& p) {
   Pose out;
@@ -97,6 +102,47 @@ double Model::totalMass() const {
   return m;
 }
 
+namespace {
+
+// urdfdom reports what it cannot parse through console_bridge and, for some elements, goes on
+// without them: an <inertial> with mass="nan" is logged and the link kept without its mass.
+// While the parser runs, its errors are collected here (not printed) and turned into the
+// loader's one error; its warnings and lower still reach the previous handler.
+class UrdfParserLog : public console_bridge::OutputHandler {
+ public:
+  UrdfParserLog() : previous_(console_bridge::getOutputHandler()) { console_bridge::useOutputHandler(this); }
+  ~UrdfParserLog() override { console_bridge::restorePreviousOutputHandler(); }
+  UrdfParserLog(const UrdfParserLog&) = delete;
+  UrdfParserLog& operator=(const UrdfParserLog&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char* filename, int line) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      if (!errors_.empty()) errors_ += "; ";
+      errors_ += text;
+    } else if (previous_ != nullptr) {
+      previous_->log(text, level, filename, line);
+    }
+  }
+  const std::string& errors() const { return errors_; }
+
+ private:
+  console_bridge::OutputHandler* previous_;
+  std::string errors_;
+};
+
+// The handler is process-wide: one parse at a time.
+std::mutex urdf_parser_mutex;
+
+}  // namespace
+
+urdf::ModelInterfaceSharedPtr parseUrdfFile(const std::string& file) {
+  const std::lock_guard<std::mutex> lock(urdf_parser_mutex);
+  UrdfParserLog log;
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(file);
+  if (!log.errors().empty()) throw Error(file + ": not a valid URDF: " + log.errors());
+  if (!model) throw Error(file + ": not a valid URDF (the parser gave no reason)");
+  return model;
+}
+
 Model loadModel(const std::filesystem::path& urdf, const std::string& parameter_set, const std::string& tip_link) {
   if (!std::ifstream(urdf)) throw Error(urdf.string() + ": cannot open robot description (does it exist?)");
   return loadModel(urdf, loadParameters(resolveParameterFile(urdf, parameter_set)), tip_link);
@@ -108,8 +154,7 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
     std::ifstream probe(urdf_path);
     if (!probe) throw Error(file + ": cannot open robot description (does it exist?)");
   }
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDFFile(file);
-  if (!urdf) throw Error(file + ": not a valid URDF (the parser's message is above)");
+  const urdf::ModelInterfaceSharedPtr urdf = parseUrdfFile(file);
 
   Model model;
   model.name = urdf->getName();
@@ -155,6 +200,11 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
       [&](const urdf::LinkConstSharedPtr& link, int body, const Pose& link_in_body) {
         model.frames.push_back({link->name, body, link_in_body});
         LinkInertial inertial = urdfInertial(*link);
+        // urdfdom checks no ranges.
+        if (!std::isfinite(inertial.mass) || inertial.mass < 0.0 || inertial.mass > 1e3 ||
+            !inertial.com.allFinite() || !inertial.inertia.allFinite() || inertial.inertia.cwiseAbs().maxCoeff() > 1e4)
+          throw Error(file + ": link \"" + link->name + "\": expected an <inertial> with a finite mass of at least 0 "
+                      "and at most 1000 kg, a finite origin and finite inertia entries of at most 1e4 kg m^2");
         if (auto it = parameters.links.find(link->name); it != parameters.links.end()) inertial = it->second;
         addInertia(model.bodies[body].inertial, inertial, link_in_body);
         if (parameters.payload && parameters.payload->link == link->name)
@@ -177,8 +227,12 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
               lim.lower = joint->limits->lower;
               lim.upper = joint->limits->upper;
             }
-            if (!joint->limits || !(joint->limits->effort > 0.0) || !(joint->limits->velocity > 0.0))
-              throw Error(file + ": joint \"" + joint->name + "\": expected <limit> with effort > 0 and velocity > 0");
+            if (!joint->limits || !(joint->limits->effort > 0.0) || !(joint->limits->velocity > 0.0) ||
+                !std::isfinite(joint->limits->effort) || !std::isfinite(joint->limits->velocity))
+              throw Error(file + ": joint \"" + joint->name + "\": expected <limit> with a finite effort > 0 and a finite velocity > 0");
+            if (joint->type != urdf::Joint::CONTINUOUS &&
+                !(std::isfinite(lim.lower) && std::isfinite(lim.upper) && lim.lower < lim.upper))
+              throw Error(file + ": joint \"" + joint->name + "\": expected <limit> with finite lower < upper");
             lim.effort = joint->limits->effort;
             lim.velocity = joint->limits->velocity;
             visit(child, index, Pose::identity());
@@ -211,10 +265,11 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
     double r = 0.0;
     if (wl->collision && wl->collision->geometry && wl->collision->geometry->type == urdf::Geometry::CYLINDER)
       r = std::static_pointer_cast<urdf::Cylinder>(wl->collision->geometry)->radius;
-    if (!(l > 0.0) || !(d > 0.0) || !(r > 0.0) || !j->limits || !(j->limits->effort > 0.0) ||
-        !(j->limits->velocity > 0.0))
+    const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+    if (!positive(l) || !positive(d) || !positive(r) || !j->limits || !positive(j->limits->effort) ||
+        !positive(j->limits->velocity))
       throw Error(file + ": wheel \"" + std::string(wheels[w]) +
-                  "\": expected it at (+-l, +-d) with a cylinder collision and <limit effort velocity>, both > 0");
+                  "\": expected it at (+-l, +-d) with a cylinder collision and <limit effort velocity>, both > 0 and finite");
     if (w == 0) {
       model.base = {r, l, d, j->limits->effort, j->limits->velocity};
     } else if (std::abs(l - model.base.half_length) > 1e-9 || std::abs(d - model.base.half_width) > 1e-9 ||
@@ -242,6 +297,15 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
     model.armature[index] = act.reflectedInertia();
   }
   return model;
+}
+
+Model loadModel(JsonObject& config, const std::string& urdf_key, const std::filesystem::path& urdf,
+                const RobotParameters& parameters) {
+  try {
+    return loadModel(urdf, parameters);
+  } catch (const Error& e) {
+    config.fail(urdf_key, std::string("a robot description the model loader accepts; ") + e.what());
+  }
 }
 
 std::string startStateProblem(const Model& model, const VecN& q) {

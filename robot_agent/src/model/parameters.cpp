@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "rhid/common/json_reader.hpp"
+#include "rhid/common/limits.hpp"
 
 namespace rhid {
 
@@ -11,6 +12,7 @@ namespace {
 // or payload of at most 1000 kg with its CoM within 10 m of its frame, inertias and friction
 // torques at most 1e4, gear ratios at most 1e4.
 constexpr double kMaxMass = 1e3, kMaxCom = 10.0, kMaxInertia = 1e4, kMaxFriction = 1e4, kMaxGear = 1e4;
+constexpr double kMinInertia = 1e-12;
 
 double atMost(JsonObject& o, const std::string& key, double value, double max, const char* what) {
   if (value > max) o.fail(key, what, o.peek(key));
@@ -20,7 +22,7 @@ double atMost(JsonObject& o, const std::string& key, double value, double max, c
 
 LinkInertial readInertial(JsonObject& o) {
   LinkInertial in;
-  in.mass = atMost(o, "mass", o.positive("mass"), kMaxMass, "a mass > 0 and at most 1000 kg");
+  in.mass = o.within("mass", kMinMass, kMaxMass, "a mass of at least 1e-4 and at most 1000 kg");
   in.com = o.vector<3>("com");
   if (in.com.norm() > kMaxCom) o.fail("com", "a centre of mass within 10 m of the link frame", o.peek("com"));
   // [ixx, iyy, izz, ixy, ixz, iyz] about the CoM, in the link frame.
@@ -30,8 +32,10 @@ LinkInertial readInertial(JsonObject& o) {
   Eigen::SelfAdjointEigenSolver<Mat3> eig(in.inertia);
   const Vec3 ev = eig.eigenvalues();
   // A physical inertia is positive definite and satisfies the triangle inequalities.
-  if (!(ev.minCoeff() > 0.0) || ev[0] + ev[1] < ev[2] * (1.0 - 1e-9))
-    o.fail("inertia", "a positive definite inertia [ixx, iyy, izz, ixy, ixz, iyz] obeying the triangle inequality");
+  // Principal moments below kMinInertia (a 0.1 g point 0.1 mm from its axis) would be divided by.
+  if (!(ev.minCoeff() >= kMinInertia) || ev[0] + ev[1] < ev[2] * (1.0 - 1e-9))
+    o.fail("inertia", "a positive definite inertia [ixx, iyy, izz, ixy, ixz, iyz] with principal moments of at "
+                      "least 1e-12 kg m^2, obeying the triangle inequality");
   return in;
 }
 

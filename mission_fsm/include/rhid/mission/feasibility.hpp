@@ -97,8 +97,11 @@ struct FeasibilityReport {
 // models[i] is the control model of mission.robots[i] (nominal parameters).
 FeasibilityReport checkFeasibility(const Mission& mission, const std::vector<const Model*>& models,
                                    const CheckOptions& options = {});
-// Loads each robot's URDF with the nominal parameters.
+// Loads each robot's URDF with the nominal parameters (loadNominalModel).
 FeasibilityReport checkFeasibility(const Mission& mission, const CheckOptions& options = {});
+// mission.robots[robot]'s URDF with the parameter file beside it (youbot_nominal.json for
+// youbot.urdf); an error names the mission file and /robots/<id>/urdf.
+Model loadNominalModel(const Mission& mission, std::size_t robot);
 
 // One row per state: robot, state, t_0, t_d, distance, peak v, speed vs limit, peak a, torque
 // vs limit, verdict, reason.

@@ -70,7 +70,7 @@ class JsonObject {
   double number(const std::string& key);
   double positive(const std::string& key);     // > 0
   double nonNegative(const std::string& key);  // >= 0
-  double seconds(const std::string& key);             // a time: > 0 and at most kMaxSeconds
+  double seconds(const std::string& key);             // a time: kMinSeconds .. kMaxSeconds
   double nonNegativeSeconds(const std::string& key);  // a time: >= 0 and at most kMaxSeconds
   int integer(const std::string& key);                      // any value an int holds
   int integer(const std::string& key, int min, int max);    // min <= value <= max
@@ -91,11 +91,11 @@ class JsonObject {
   Eigen::Vector3d position(const std::string& key);
   // Roll, pitch, yaw [rad]: 3 numbers, each of magnitude at most kMaxAngle.
   Eigen::Vector3d angles(const std::string& key);
-  // A length [m]: >= 0 (or, positiveLength, > 0) and at most kMaxDistance.
+  // A length [m]: >= 0 (or, positiveLength, at least kMinLength) and at most kMaxDistance.
   double length(const std::string& key);
   double positiveLength(const std::string& key);
   // An offset [m] (3 numbers, each of magnitude at most kMaxDistance) and half extents [m] (3
-  // numbers, each > 0 and at most kMaxDistance).
+  // numbers, each at least kMinLength and at most kMaxDistance).
   Eigen::Vector3d offset(const std::string& key);
   Eigen::Vector3d halfExtents(const std::string& key);
   // An angle [rad] of magnitude at most kMaxAngle.
@@ -114,6 +114,10 @@ class JsonObject {
   std::filesystem::path existingFile(const std::string& key, const std::filesystem::path& dir,
                                      const std::string& what = "an existing file");
   const nlohmann::json& raw(const std::string& key);        // consumed, not checked
+  // Fails on `key` unless `name` (read from it) is non-empty and not yet in `used`, then adds
+  // it; `among` says where names must differ ("the scenario's obstacles").
+  void requireUniqueName(const std::string& key, const std::string& name, std::set<std::string>& used,
+                         const std::string& among) const;
 
   // Keys of this object (for maps keyed by name).
   std::vector<std::string> keys() const;

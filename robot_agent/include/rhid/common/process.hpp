@@ -31,7 +31,8 @@ CLI::Option* addCommonOptions(CLI::App& app, CommonOptions& options, bool config
 // PositiveNumber and NonNegativeNumber let NaN through (every comparison with it is false).
 // The value must lie in [min, max], or in (min, max] when min_exclusive.
 CLI::Validator finiteRange(double min, double max, bool min_exclusive = false);
-inline CLI::Validator positiveSeconds() { return finiteRange(0.0, rhid::kMaxSeconds, true); }
+// A positive time: at least one control step (kMinSeconds).
+inline CLI::Validator positiveSeconds() { return finiteRange(rhid::kMinSeconds, rhid::kMaxSeconds); }
 inline CLI::Validator nonNegativeSeconds() { return finiteRange(0.0, rhid::kMaxSeconds, false); }
 
 // Parses; on --help prints and returns 0 via exit code; on a bad option prints one line.

@@ -19,6 +19,8 @@
 
 namespace rhid {
 
+class JsonObject;
+
 enum class JointType { kPrismatic, kRevolute };
 
 // One moving body per generalized coordinate; bodies form a chain (parent = index - 1).
@@ -89,6 +91,11 @@ Model loadModel(const std::filesystem::path& urdf, const RobotParameters& parame
 // Same, with the parameter set given as "nominal", "true" or a file path.
 Model loadModel(const std::filesystem::path& urdf, const std::string& parameter_set,
                 const std::string& tip_link = "end_effector");
+
+// Same, for a description a config file names: a description the loader refuses is an error of
+// that file's field (`config`'s key `urdf_key`), with the loader's message after it.
+Model loadModel(JsonObject& config, const std::string& urdf_key, const std::filesystem::path& urdf,
+                const RobotParameters& parameters);
 
 // What is wrong with q as a start state, or "" if nothing: the base within kMaxDistance of the
 // origin and its yaw within one turn, every arm joint inside its hard limits.
