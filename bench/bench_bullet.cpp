@@ -1,7 +1,8 @@
 // Step time of the Bullet plant (rhid::sim::World), dt = 1 ms:
 //   - one robot on the floor;
-//   - two robots, floor, eight static boxes, one graspable object, at 10 and 50 solver
-//     iterations (the world's default is 50).
+//   - two robots, floor, eight static boxes, one graspable object, at 10, 40 and 50 solver
+//     iterations (the world's default is 50);
+// each with the solver's warm start (the default) and without it (second argument 0).
 // Each iteration sets a joint-space PD + gravity-compensation command per robot (about 1 us of
 // model work each, as a controller's torque would arrive) and advances one step. Robots track a
 // slow sine so the solver sees moving joints, Coulomb friction rows and rotor gears.
@@ -36,9 +37,10 @@ struct Scene {
   std::vector<VecN> home;
   std::vector<std::unique_ptr<Data>> data;
 
-  Scene(int robots_n, bool obstacles, int iterations) {
+  Scene(int robots_n, bool obstacles, int iterations, bool warm_start) {
     sim::WorldConfig cfg;
     cfg.solver_iterations = iterations;
+    cfg.solver_warm_start = warm_start;
     world = std::make_unique<sim::World>(cfg);
     const RobotParameters params = loadParameters(resolveParameterFile(urdf(), "true"));
     for (int i = 0; i < robots_n; ++i) {
@@ -90,7 +92,7 @@ struct Scene {
 };
 
 void run(benchmark::State& st, int robots, bool obstacles) {
-  Scene scene(robots, obstacles, static_cast<int>(st.range(0)));
+  Scene scene(robots, obstacles, static_cast<int>(st.range(0)), st.range(1) != 0);
   for (int i = 0; i < 200; ++i) scene.step();  // warm-up: contacts, caches
   for (auto _ : st) scene.step();
   st.counters["realtime_factor"] = benchmark::Counter(1e-3 * static_cast<double>(st.iterations()),
@@ -102,6 +104,17 @@ void BM_Step_TwoRobotsEightBoxes(benchmark::State& st) { run(st, 2, true); }
 
 }  // namespace
 
-BENCHMARK(BM_Step_OneRobotFloor)->Arg(50)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Step_TwoRobotsEightBoxes)->Arg(10)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Step_OneRobotFloor)
+    ->ArgNames({"iterations", "warm"})
+    ->Args({50, 1})
+    ->Args({50, 0})
+    ->Args({40, 1})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Step_TwoRobotsEightBoxes)
+    ->ArgNames({"iterations", "warm"})
+    ->Args({10, 1})
+    ->Args({50, 1})
+    ->Args({50, 0})
+    ->Args({40, 1})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

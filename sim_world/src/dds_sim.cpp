@@ -78,6 +78,7 @@ int runDdsSim(DdsSimOptions& opt) {
 
   WorldConfig wc;
   wc.solver_iterations = wf.solver_iterations;
+  wc.solver_warm_start = wf.solver_warm_start;
   World world(wc);
   const double dt = wc.dt;
   const int nr = static_cast<int>(wf.robots.size());

@@ -244,6 +244,10 @@ World::World(const WorldConfig& config) : impl_(std::make_unique<Impl>()) {
   btContactSolverInfo& info = w.world->getSolverInfo();
   info.m_numIterations = config.solver_iterations;
   info.m_leastSquaresResidualThreshold = config.solver_residual_threshold;
+  if (config.solver_warm_start) {
+    info.m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
+    info.m_articulatedWarmstartingFactor = 1.0;
+  }
   info.m_timeStep = config.dt;
   // Each simulation island (a robot with what touches it, a resting box) is solved on its own,
   // with its own early exit: Bullet merges islands until a batch holds more than this many
@@ -459,6 +463,9 @@ void World::setRobotState(int robot, const VecN& q, const VecN& qd) {
   if (!q.allFinite() || !qd.allFinite()) throw Error("sim world: setRobotState: q and qd must be finite");
   writeState(r, q, qd);
   for (auto& g : r.grasps) g = GraspTrack{};
+  // The stored impulses belong to the state before: none carries over to a state set anew.
+  for (auto& c : r.constraints)
+    for (int row = 0; row < c->getNumRows(); ++row) c->internalSetAppliedImpulse(row, 0.0);
 }
 
 void World::setObjectPose(int object, const Pose& pose) {

@@ -124,6 +124,7 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
   if (root.has("peer_timeout_s")) w.peer_timeout_s = root.seconds("peer_timeout_s");
   // 50 is the shipped worlds' (docs/sim-world.md); 10000 would already be ~30 ms a step.
   if (root.has("solver_iterations")) w.solver_iterations = root.integer("solver_iterations", 1, 10000);
+  if (root.has("solver_warm_start")) w.solver_warm_start = root.boolean("solver_warm_start");
   if (root.has("lockstep_command_delay_steps")) {
     w.lockstep_command_delay_steps = root.integer("lockstep_command_delay_steps");
     if (w.lockstep_command_delay_steps != 0 && w.lockstep_command_delay_steps != 1)

@@ -90,7 +90,11 @@ class JointLimit : public btMultiBodyJointLimitConstraint {
                             const btContactSolverInfo& info) override {
     const btScalar q = m_bodyA->getJointPos(m_linkA);
     const btScalar reach = 0.01 + 4.0 * btFabs(m_bodyA->getJointVel(m_linkA)) * info.m_timeStep;
-    if (q - m_lowerBound > reach && m_upperBound - q > reach) return;
+    if (q - m_lowerBound > reach && m_upperBound - q > reach) {
+      // No rows this step: the warm start of the next rows must not come from an old contact.
+      for (int row = 0; row < getNumRows(); ++row) internalSetAppliedImpulse(row, 0.0);
+      return;
+    }
     btMultiBodyJointLimitConstraint::createConstraintRows(rows, data, info);
   }
 };

@@ -139,6 +139,11 @@ TEST_F(ConfigErrors, WorldCommandDelayOutOfRange) {
   expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/lockstep_command_delay_steps", "0 (a step applies");
 }
 
+TEST_F(ConfigErrors, WorldSolverWarmStartNotABoolean) {
+  const fs::path f = world([](json& w) { w["solver_warm_start"] = 1; });
+  expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/solver_warm_start", "true or false");
+}
+
 TEST_F(ConfigErrors, WorldMocapRateNotANumber) {
   const fs::path f = world([](json& w) { w["mocap"]["rate_hz"] = "fast"; });
   expectError(run(SIM_WORLD_EXE, common(f) + " --clock lockstep"), f, "/mocap/rate_hz", "expected");

@@ -8,3 +8,4 @@ rhid_add_gtest(test_sim_distance LABEL "sim" SOURCES test_sim_distance.cpp LIBS 
 rhid_add_gtest(test_sim_no_alloc LABEL "sim" SOURCES test_sim_no_alloc.cpp LIBS rhid_sim)
 rhid_add_gtest(test_sim_scene LABEL "sim" SOURCES test_sim_scene.cpp LIBS rhid_sim)
 rhid_add_gtest(test_sim_kinematics LABEL "sim;verification" SOURCES test_sim_kinematics.cpp LIBS rhid_sim)
+rhid_add_gtest(test_sim_solver LABEL "sim;verification" SOURCES test_sim_solver.cpp LIBS rhid_sim)

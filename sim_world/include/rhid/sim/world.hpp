@@ -29,6 +29,13 @@ struct WorldConfig {
   // The solver stops early once the squared impulse change of an iteration falls below this
   // (N^2 s^2); 0 always runs every iteration.
   double solver_residual_threshold = 1e-18;
+  // Each joint constraint row (Coulomb friction, brakes, rotor gears, finger servos, hard stops)
+  // starts from its impulse of the step before (Bullet's articulated warm starting, factor 1)
+  // rather than from zero; so does the normal impulse of a contact with a robot link (Bullet
+  // scales it by the change of the row's right-hand side and drops it when that changed by more
+  // than 2x; contact friction starts from zero). A state set from outside (setRobotState) clears
+  // the robot's stored impulses. docs/sim-world.md, "Solver and stepping".
+  bool solver_warm_start = true;
   double collision_margin = 0.001;   // m, every shape (Bullet's 0.04 default is larger than a finger)
   bool floor = true;                 // a static floor whose top is z = 0
   double floor_friction = 0.8;

@@ -58,6 +58,7 @@ struct WorldFile {
   // step k-1's (step 0's for k = 0), so Bullet and the agents work at the same time.
   int lockstep_command_delay_steps = 0;
   int solver_iterations = 50;
+  bool solver_warm_start = true;
 };
 
 WorldFile loadWorldFile(const std::filesystem::path& file);
