@@ -6,6 +6,8 @@
 // time and the heap allocations per step; then the hierarchy alone, replayed on the RHID run's
 // recorded inputs (A, A^-1, b and the levels' rows of every step), each step solved 5 times in
 // a row and the fastest kept (warm caches, as in the loop), with the conflict test on and off.
+// Besides the default RHID step: the same without the conflict test, and with the paper's
+// intermediate value (61)/(69) for partly active rows (rhid-paper-iv: one solve a step).
 //   build/bench/bench_control [steps]
 
 #include <algorithm>
@@ -123,6 +125,10 @@ int main(int argc, char** argv) {
   // The same without the hierarchy's conflict test: what the test costs.
   ControllerConfig rhid_no_conflict = rhid;
   rhid_no_conflict.rhid.conflict_threshold = 0.0;
+  // The paper's intermediate value (61)/(69) for the partly active rows: one solve a step
+  // instead of two (the default, "full", solves again without those rows; hierarchy.hpp).
+  ControllerConfig rhid_paper = rhid;
+  rhid_paper.rhid.intermediate_value = IntermediateValue::kPaper;
   ControllerConfig pd = rhid;
   pd.type = "pd";
   pd.rhid.law = ControlLaw::kPd;
@@ -137,6 +143,7 @@ int main(int argc, char** argv) {
   std::printf("one control step, %d closed-loop steps each (model plant, true parameters)\n", steps);
   std::printf("%-16s %12s %12s %18s %8s\n", "law", "median (us)", "p99 (us)", "allocations/step", "levels");
   for (auto [name, cfg, n] : {std::tuple{"rhid", &rhid, steps}, std::tuple{"rhid-no-conflict", &rhid_no_conflict, steps},
+                              std::tuple{"rhid-paper-iv", &rhid_paper, steps},
                               std::tuple{"pd", &pd, steps},
                               std::tuple{"hqp", &hqp, std::max(200, steps / 20)}}) {
     const Figures f = run(nominal, truth, *cfg, n);
