@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const rhid::dds::Error& e) {
     std::cerr << "sim_world: DDS: " << e.what() << "\n";
-    return 2;  } catch (const std::exception& e) {
+    return 2;
+  } catch (const std::exception& e) {
     std::cerr << "sim_world: internal error: " << e.what() << "\n";
     return 2;
   }

@@ -1,5 +1,6 @@
 #include "rhid/sim/scenario.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
+#include "rhid/common/output_dir.hpp"
 #include "rhid/common/limits.hpp"
 #include "rhid/control/tasks/orientation_task.hpp"
 #include "rhid/mission/feasibility.hpp"
@@ -111,12 +113,14 @@ Scenario loadScenario(const std::filesystem::path& file) {
   const std::filesystem::path dir = file.parent_path();
   auto path = [&](JsonObject& o, const std::string& key) { return o.existingFile(key, dir); };
   s.name = root.string("name");
+  if (s.name.empty()) root.fail("name", "a non-empty name (it heads the result line)", root.peek("name"));
   if (root.has("description")) s.description = root.string("description");
 
   JsonObject robot = root.object("robot");
   s.urdf = path(robot, "urdf");
   s.nominal = path(robot, "nominal");
   s.truth = path(robot, "true");
+  const Model nominal = loadModel(robot, "urdf", s.urdf, loadParameters(s.nominal));
   const std::vector<double> q0 = robot.numbers("q0");
   if (q0.size() != static_cast<std::size_t>(kNv)) robot.fail("q0", "8 numbers: x, y, yaw, q1..q5");
   for (int i = 0; i < kNv; ++i) s.q0[i] = q0[i];
@@ -125,6 +129,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
     JsonObject p = robot.object("payload");
     Payload pl;
     pl.link = p.string("link");
+    if (!nominal.hasFrame(pl.link)) p.fail("link", "the name of a link of " + s.urdf.string(), p.peek("link"));
     pl.inertial = readInertial(p);
     p.finish();
     s.payload = pl;
@@ -148,7 +153,6 @@ Scenario loadScenario(const std::filesystem::path& file) {
   }
   // A goal the arm cannot reach from any base pose (above or below its heights, or under the
   // floor) is refused here: the controller would chase it into a singularity.
-  const Model nominal = loadModel(robot, "urdf", s.urdf, loadParameters(s.nominal));
   if (const std::string why = startStateProblem(nominal, s.q0); !why.empty())
     robot.fail("q0", "a start state inside the robot's limits; " + why, robot.peek("q0"));
   if (const std::string why = mission::heightProblem(mission::reachableHeights(nominal), s.goal.p.z(), 0.0); !why.empty())
@@ -170,6 +174,17 @@ Scenario loadScenario(const std::filesystem::path& file) {
   s.controller = readControllerConfig(ctl);
   requireKnownFrames(s.controller, nominal, ctl);
   requireBufferFitsTheJoints(s.controller, nominal, ctl);
+  if (s.controller.type != "hqp") {
+    // The goal's errors are judged: a task of the goal that is not in the hierarchy would be judged
+    // without anything regulating it.
+    const auto& h = s.controller.rhid.hierarchy;
+    const auto has = [&](TaskKind k) { return std::find(h.begin(), h.end(), k) != h.end(); };
+    if (!has(TaskKind::kPosition))
+      ctl.fail("hierarchy", "a hierarchy with \"position\" (the scenario's goal is a position)", ctl.peek("hierarchy"));
+    if (s.goal.orientation && !has(TaskKind::kOrientation))
+      ctl.fail("hierarchy", "a hierarchy with \"orientation\" (the goal has an orientation; or set the goal's "
+               "\"orientation\": false)", ctl.peek("hierarchy"));
+  }
   if (s.measure_from_plant)
     requireEndEffectorFrames(s.controller, ctl,
                              "\"measurement\": \"plant\" measures the end_effector link; \"forward_kinematics\" "
@@ -254,7 +269,7 @@ nlohmann::json optionalNumber(const std::optional<double>& v) { return v ? nlohm
 }  // namespace
 
 ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_dir) {
-  std::filesystem::create_directories(out_dir);
+  createOutputDirectory(out_dir);
   const auto wall_start = std::chrono::steady_clock::now();
   ScenarioResult r;
   r.scenario = s.name;

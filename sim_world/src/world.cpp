@@ -116,6 +116,20 @@ struct World::Impl {
     }
   }
 
+  // Drops the contact points of every pair with a body of this kind and index (a robot's links,
+  // an object): a state set from outside starts without the old contacts' stored impulses.
+  // Bullet finds the pairs that still touch again in the next step's collision detection.
+  void forgetContacts(int kind, int index) {
+    for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+      btPersistentManifold* pm = dispatcher->getManifoldByIndexInternal(m);
+      for (const btCollisionObject* o : {pm->getBody0(), pm->getBody1()})
+        if (o->getUserIndex() == kind && o->getUserIndex2() == index) {
+          dispatcher->clearManifold(pm);
+          break;
+        }
+    }
+  }
+
   void collectContacts() {
     for (auto& r : robots) {
       r->contacts = ContactReport{};
@@ -466,6 +480,7 @@ void World::setRobotState(int robot, const VecN& q, const VecN& qd) {
   // The stored impulses belong to the state before: none carries over to a state set anew.
   for (auto& c : r.constraints)
     for (int row = 0; row < c->getNumRows(); ++row) c->internalSetAppliedImpulse(row, 0.0);
+  impl_->forgetContacts(kKindRobotLink, robot);
 }
 
 void World::setObjectPose(int object, const Pose& pose) {
@@ -477,6 +492,7 @@ void World::setObjectPose(int object, const Pose& pose) {
   o.body->setAngularVelocity(btVector3(0, 0, 0));
   o.body->setInterpolationLinearVelocity(btVector3(0, 0, 0));
   o.body->setInterpolationAngularVelocity(btVector3(0, 0, 0));
+  impl_->forgetContacts(kKindObject, object);
 }
 
 void World::setObstaclePose(int obstacle, const Pose& pose) {

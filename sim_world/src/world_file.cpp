@@ -30,6 +30,10 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
       o.fail("name", "a non-empty name of at most " + std::to_string(kWireNameLength - suffix) + " characters (mocap body names" +
                          (suffix ? ", with \"/end_effector\" appended," : "") + " hold " + std::to_string(kWireNameLength) + ")",
              &o.raw("name"));
+    // The mocap names a robot's bodies "<robot>/base" and "<robot>/end_effector": a world name
+    // with a '/' could be one of them (an obstacle "robot1/base" replaced the robot's base body).
+    if (name.find('/') != std::string::npos)
+      o.fail("name", "a name without '/' (the mocap names robot bodies <robot>/<body>)", &o.raw("name"));
   };
   std::set<int> ids;
   for (JsonObject& r : root.objects("robots")) {
@@ -40,11 +44,15 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
     unique(r, robot.name, std::string("/end_effector").size());
     robot.urdf = path(r, "urdf");
     robot.parameters = loadParameters(path(r, "parameters"));
+    // The description with the parameter file as it is (its own payload, if any); the world's
+    // payload below replaces that one.
+    const Model model = loadModel(r, "urdf", robot.urdf, robot.parameters);
     if (!r.has("payload")) r.fail("payload", "a payload object or null");
     if (!r.isNull("payload")) {
       JsonObject p = r.object("payload");
       Payload pl;
       pl.link = p.string("link");
+      if (!model.hasFrame(pl.link)) p.fail("link", "the name of a link of " + robot.urdf.string(), p.peek("link"));
       pl.inertial = readInertial(p);
       p.finish();
       robot.parameters.payload = pl;
@@ -54,7 +62,6 @@ WorldFile loadWorldFile(const std::filesystem::path& file) {
     const std::vector<double> q0 = r.numbers("q0");
     if (q0.size() != static_cast<std::size_t>(kNv)) r.fail("q0", "8 numbers: x, y, yaw, q1..q5");
     for (int i = 0; i < kNv; ++i) robot.q0[i] = q0[i];
-    const Model model = loadModel(r, "urdf", robot.urdf, robot.parameters);
     if (const std::string why = startStateProblem(model, robot.q0); !why.empty())
       r.fail("q0", "a start state inside the robot's limits; " + why, r.peek("q0"));
     char travel[96];

@@ -358,7 +358,9 @@ TEST_F(ConfigErrors, OptionsThatAreNotFiniteOrDoNotApply) {
   const Outcome both = run(SIM_WORLD_EXE, "--scenario " + sc.string() + " --duration 60 --out " + (dir_ / "out").string());
   EXPECT_EQ(both.status, 2) << both.out;
   EXPECT_NE(both.out.find("--duration"), std::string::npos) << both.out;
-  for (const std::string option : {"--timeout-ready nan", "--grace nan", "--timeout inf", "--timeout-exit -1"}) {
+  // --timeout and --grace take 0 ("no limit", "at once") or a time of at least one step.
+  for (const std::string option : {"--timeout-ready nan", "--grace nan", "--timeout inf", "--timeout-exit -1",
+                                   "--timeout 1e-300", "--grace 0.0001"}) {
     const Outcome o = run(RHID_LAUNCH_EXE, w.string() + " --out " + (dir_ / "launch").string() + " " + option);
     EXPECT_EQ(o.status, 2) << option << ": " << o.out;
     EXPECT_NE(o.out.find(option.substr(0, option.find(' '))), std::string::npos) << option << ": " << o.out;
@@ -673,6 +675,69 @@ TEST_F(ConfigErrors, ABrokenUrdfIsAnErrorOfTheFieldNamingIt) {
   const fs::path sc = scenario("exp1_a", [&](json& j) { j["robot"]["urdf"] = urdf.string(); });
   expectError(run(SIM_WORLD_EXE, "--scenario " + sc.string() + " --out " + (dir_ / "out").string()), sc, "/robot/urdf",
               reason);
+}
+
+// A payload on a link the robot does not have is an error of the payload's own field (it was
+// reported as an error of the URDF field and of the parameter file); an error of the parameter
+// file names that file, not the URDF field.
+TEST_F(ConfigErrors, APayloadLinkAndAParameterErrorNameTheirOwnFields) {
+  const json payload = {{"link", "no_such_link"}, {"mass", 0.1}, {"com", {0, 0, 0}}, {"inertia", {1e-4, 1e-4, 1e-4, 0, 0, 0}}};
+  const fs::path w = world([&](json& j) { j["robots"][0]["payload"] = payload; });
+  const Outcome wo = run(SIM_WORLD_EXE, common(w) + " --clock lockstep");
+  expectError(wo, w, "/robots/0/payload/link", "the name of a link of");
+  EXPECT_EQ(wo.out.find("/urdf"), std::string::npos) << wo.out;
+  const fs::path sc = scenario("exp1_a", [&](json& j) { j["robot"]["payload"] = payload; });
+  const Outcome so = run(SIM_WORLD_EXE, "--scenario " + sc.string() + " --out " + (dir_ / "out").string());
+  expectError(so, sc, "/robot/payload/link", "the name of a link of");
+  EXPECT_EQ(so.out.find("/urdf"), std::string::npos) << so.out;
+
+  json params = readJson(kSource / "configs/robots/youbot_true.json");
+  params["links"]["arm_link_9"] = params["links"].begin().value();
+  const fs::path pf = write("params.json", params);
+  const fs::path w2 = world([&](json& j) { j["robots"][0]["parameters"] = pf.string(); });
+  const Outcome po = run(SIM_WORLD_EXE, common(w2) + " --clock lockstep");
+  EXPECT_EQ(po.status, 2) << po.out;
+  EXPECT_NE(po.out.find(pf.string() + ": /links/arm_link_9: no link named"), std::string::npos) << po.out;
+  EXPECT_EQ(po.out.find("/robots/0/urdf"), std::string::npos) << po.out;
+}
+
+// Found by fuzzing (2026-12-23), each accepted before: a file nested 100 000 deep (78 s and
+// 10 GB before an error), a world obstacle that takes a robot's mocap body name, a scenario
+// whose hierarchy lacks the goal's task, a scenario without a name, a ready descriptor that is
+// not open, a run folder that is a file.
+TEST_F(ConfigErrors, FuzzedInputsGetOneLineEach) {
+  {
+    std::string deep = R"({"name": "x", "zz": )";
+    for (int i = 0; i < 100000; ++i) deep += '[';
+    for (int i = 0; i < 100000; ++i) deep += ']';
+    deep += "}\n";
+    const fs::path f = dir_ / "deep.json";
+    std::ofstream(f) << deep;
+    const Outcome o = run(SIM_WORLD_EXE, "--scenario " + f.string() + " --out " + (dir_ / "out").string());
+    EXPECT_EQ(o.status, 2) << o.out;
+    EXPECT_NE(o.out.find(f.string() + ":1: expected JSON nested at most 64 levels deep"), std::string::npos) << o.out;
+    EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
+  }
+  const fs::path w = world([](json& j) { j["obstacles"][0]["name"] = "robot1/base"; });
+  expectError(run(SIM_WORLD_EXE, common(w) + " --clock lockstep"), w, "/obstacles/0/name", "a name without '/'");
+  const std::string out = " --out " + (dir_ / "out").string();
+  const fs::path h = scenario("exp1_a", [](json& sc) { sc["controller"]["hierarchy"] = {"joint_limits", "orientation"}; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + h.string() + out), h, "/controller/hierarchy", "a hierarchy with \"position\"");
+  const fs::path o = scenario("exp1_a", [](json& sc) { sc["controller"]["hierarchy"] = {"joint_limits", "position"}; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + o.string() + out), o, "/controller/hierarchy", "a hierarchy with \"orientation\"");
+  const fs::path n = scenario("exp1_a", [](json& sc) { sc["name"] = ""; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + n.string() + out), n, "/name", "a non-empty name");
+  const Outcome fd = run(SIM_WORLD_EXE, common(world()) + " --clock lockstep --ready-fd 99");
+  EXPECT_EQ(fd.status, 2) << fd.out;
+  EXPECT_NE(fd.out.find("--ready-fd"), std::string::npos) << fd.out;
+  EXPECT_NE(fd.out.find("99 is not open"), std::string::npos) << fd.out;
+  const fs::path file = dir_ / "a_file";
+  std::ofstream(file) << "x\n";
+  const Outcome of = run(SIM_WORLD_EXE, "--scenario " + (kSource / "configs/scenarios/exp1_a.json").string() + " --out " + file.string());
+  EXPECT_EQ(of.status, 2) << of.out;
+  EXPECT_NE(of.out.find("--out " + file.string() + ": expected a directory"), std::string::npos) << of.out;
+  EXPECT_EQ(of.out.find("internal error"), std::string::npos) << of.out;
+  EXPECT_EQ(std::count(of.out.begin(), of.out.end(), '\n'), 1) << of.out;
 }
 
 // The agent's reach check models its own robot from its config (urdf and parameters), not

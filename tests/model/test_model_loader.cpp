@@ -122,6 +122,8 @@ TEST(ModelLoader, ParameterFileErrorsNameFileAndField) {
       {R"({"name": "x", "links": {}, "joints": {"arm_joint_1": {"viscous_friction": 0, "coulomb_friction": 0, "rotor_inertia": 0}}, "payload": null})",
        "/joints/arm_joint_1/gear_ratio: expected this required field"},
       {R"({"name": "x", "links": {}, "joints": {}, "payload": null, "colour": "red"})", "/colour: unknown field"},
+      {R"({"name": "x", "links": {}, "joints": {"base_y": {"viscous_friction": 0, "coulomb_friction": 0, "rotor_inertia": 100, "gear_ratio": 100}}, "payload": null})",
+       "/joints/base_y/rotor_inertia: expected 0 for a base coordinate"},
       {R"({"name": "x", "links": {}, "joints": {}})", "/payload: expected a payload object or null"},
       {R"({"name": "x", "links": {}, "joints": {}, "payload": {"link": "hand", "mass": 1, "com": [0,0,0], "inertia": [1,1,1,0,0,0]}})",
        "/payload/link: no link named \"hand\""},
@@ -173,6 +175,24 @@ TEST(ModelLoader, NonFiniteAndOutOfRangeUrdfNumbersAreRefused) {
       {"upper=\"2.70526\"", "upper=\"-1\"", "joint \"arm_joint_2\": expected <limit> with finite lower < upper"},
       {"effort=\"9.5\" velocity=\"1.570796\"", "effort=\"inf\" velocity=\"1.570796\"",
        "not a valid URDF: effort value (inf) is not a valid float"},
+      // A joint off the arm chain (a finger) is held at 0 clamped into its limits: they must be
+      // an interval.
+      {"lower=\"0\" upper=\"0.0115\"", "lower=\"0.02\" upper=\"0.0115\"",
+       "joint \"gripper_finger_joint_l\": expected <limit> with finite lower <= upper"},
+      // Numbers urdfdom parses but no robot has (each was accepted and ran: a zero axis gave NaN
+      // torques, a 1e6 m box an exploding plant).
+      {"<origin xyz=\"0.033 0 0.019\" rpy=\"0 -1.134464 0\"/>\n    <axis xyz=\"0 1 0\"/>",
+       "<origin xyz=\"0.033 0 0.019\" rpy=\"0 -1.134464 0\"/>\n    <axis xyz=\"0 0 0\"/>",
+       "joint \"arm_joint_2\": expected an <axis> of non-zero length"},
+      {"ixx=\"0.166204\"", "ixx=\"-0.166204\"", "link \"base_link\": expected an <inertial> whose inertia is positive semi-definite"},
+      {"ixx=\"0.166204\" ixy=\"0\"", "ixx=\"0.166204\" ixy=\"0.3\"", "positive semi-definite and obeys the triangle"},
+      {"<box size=\"0.249 0.322 0.048\"/>", "<box size=\"0 0.322 0.048\"/>",
+       "expected a <box> size of at least 1e-6 and at most 100 m in its <collision>"},
+      {"<box size=\"0.249 0.322 0.048\"/>", "<box size=\"1e6 1e6 1e6\"/>", "expected a <box> size of at least 1e-6"},
+      {"xyz=\"0.033 0 0.019\"", "xyz=\"0.033 0 1e5\"", "joint \"arm_joint_2\": expected an <origin> within 100 m"},
+      {"effort=\"9.5\" velocity=\"1.570796\"", "effort=\"1e300\" velocity=\"1.570796\"",
+       "expected <limit> lower and upper within +-1000 and effort and velocity of at most 1e6"},
+      {"lower=\"0.0\" upper=\"2.70526\"", "lower=\"-1e9\" upper=\"2.70526\"", "lower and upper within +-1000"},
   };
   int k = 0;
   for (const Case& c : cases) {

@@ -132,3 +132,4 @@ TEST(SimSolver, SetRobotStateForgetsTheStoredImpulses) {
 }
 
 }  // namespace
+

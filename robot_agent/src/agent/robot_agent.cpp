@@ -742,7 +742,8 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const rhid::dds::Error& e) {
     std::cerr << name << ": DDS: " << e.what() << "\n";
-    return 2;  } catch (const std::exception& e) {
+    return 2;
+  } catch (const std::exception& e) {
     std::cerr << name << ": internal error: " << e.what() << "\n";
     return 2;
   }

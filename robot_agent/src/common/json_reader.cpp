@@ -189,6 +189,35 @@ class LocationRecorder : public nlohmann::json_sax<nlohmann::json> {
 };
 }  // namespace
 
+namespace {
+
+// No config of the project nests deeper than a few levels; a file nested thousands deep cost
+// time and memory as the square of its depth in the locating pass (a pointer per value).
+constexpr int kMaxJsonDepth = 64;
+
+void checkNesting(const std::string& text, const std::string& file) {
+  int depth = 0, line = 1;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (c == '\n') ++line;
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth)
+        throw Error(file + ":" + std::to_string(line) + ": expected JSON nested at most " + std::to_string(kMaxJsonDepth) +
+                    " levels deep (arrays and objects), found deeper");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+}  // namespace
+
 // Every file is read with the locating pass, so that a key repeated in one object is an error
 // in every file (the parser alone keeps the last one silently).
 nlohmann::json readJsonFile(const std::filesystem::path& file) { return readJsonDocument(file).value; }
@@ -197,6 +226,7 @@ JsonDocument readJsonDocument(const std::filesystem::path& file) {
   JsonDocument doc;
   doc.file = file.string();
   const std::string text = readText(file);
+  checkNesting(text, doc.file);
   doc.value = parseText(text, file);
   auto locations = std::make_shared<JsonLocations>();
   std::size_t consumed = 0;

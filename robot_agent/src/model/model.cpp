@@ -7,6 +7,7 @@
 #include <limits>
 #include <mutex>
 #include <set>
+#include <Eigen/Eigenvalues>
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -58,6 +59,26 @@ void addInertia(LinkInertial& body, const LinkInertial& part, const Pose& pose) 
   body.mass = m;
 }
 
+// What is wrong with a link's collision primitives, or "": sizes finite, at least 1e-6 m and
+// at most 100 m (the plant builds Bullet shapes of them; other geometry is the plant's to refuse).
+std::string collisionProblem(const urdf::Link& link) {
+  const auto bad = [](double v) { return !(std::isfinite(v) && v >= 1e-6 && v <= 100.0); };
+  for (const auto& c : link.collision_array) {
+    if (!c || !c->geometry) continue;
+    const urdf::Geometry& g = *c->geometry;
+    if (g.type == urdf::Geometry::BOX) {
+      const auto& d = static_cast<const urdf::Box&>(g).dim;
+      if (bad(d.x) || bad(d.y) || bad(d.z)) return "a <box> size";
+    } else if (g.type == urdf::Geometry::CYLINDER) {
+      const auto& cy = static_cast<const urdf::Cylinder&>(g);
+      if (bad(cy.radius) || bad(cy.length)) return "a <cylinder> radius and length";
+    } else if (g.type == urdf::Geometry::SPHERE) {
+      if (bad(static_cast<const urdf::Sphere&>(g).radius)) return "a <sphere> radius";
+    }
+  }
+  return {};
+}
+
 LinkInertial urdfInertial(const urdf::Link& link) {
   LinkInertial in;
   if (!link.inertial) return in;
@@ -107,11 +128,22 @@ namespace {
 // urdfdom reports what it cannot parse through console_bridge and, for some elements, goes on
 // without them: an <inertial> with mass="nan" is logged and the link kept without its mass.
 // While the parser runs, its errors are collected here (not printed) and turned into the
-// loader's one error; its warnings and lower still reach the previous handler.
+// loader's one error; its warnings and lower still reach the previous handler. console_bridge
+// drops messages below its level before any handler sees them, so the level is at most ERROR
+// while the parser runs. The previous handler and level are put back by value, into both of
+// console_bridge's slots (its current and its "previous" handler): its own restore swaps the
+// two, which would leave this object, once destroyed, in the "previous" one.
 class UrdfParserLog : public console_bridge::OutputHandler {
  public:
-  UrdfParserLog() : previous_(console_bridge::getOutputHandler()) { console_bridge::useOutputHandler(this); }
-  ~UrdfParserLog() override { console_bridge::restorePreviousOutputHandler(); }
+  UrdfParserLog() : previous_(console_bridge::getOutputHandler()), level_(console_bridge::getLogLevel()) {
+    console_bridge::useOutputHandler(this);
+    if (level_ > console_bridge::CONSOLE_BRIDGE_LOG_ERROR) console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+  }
+  ~UrdfParserLog() override {
+    console_bridge::setLogLevel(level_);
+    console_bridge::useOutputHandler(previous_);
+    console_bridge::useOutputHandler(previous_);
+  }
   UrdfParserLog(const UrdfParserLog&) = delete;
   UrdfParserLog& operator=(const UrdfParserLog&) = delete;
   void log(const std::string& text, console_bridge::LogLevel level, const char* filename, int line) override {
@@ -126,6 +158,7 @@ class UrdfParserLog : public console_bridge::OutputHandler {
 
  private:
   console_bridge::OutputHandler* previous_;
+  console_bridge::LogLevel level_;
   std::string errors_;
 };
 
@@ -138,13 +171,13 @@ urdf::ModelInterfaceSharedPtr parseUrdfFile(const std::string& file) {
   const std::lock_guard<std::mutex> lock(urdf_parser_mutex);
   UrdfParserLog log;
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(file);
-  if (!log.errors().empty()) throw Error(file + ": not a valid URDF: " + log.errors());
-  if (!model) throw Error(file + ": not a valid URDF (the parser gave no reason)");
+  if (!log.errors().empty()) throw UrdfError(file + ": not a valid URDF: " + log.errors());
+  if (!model) throw UrdfError(file + ": not a valid URDF (the parser gave no reason)");
   return model;
 }
 
 Model loadModel(const std::filesystem::path& urdf, const std::string& parameter_set, const std::string& tip_link) {
-  if (!std::ifstream(urdf)) throw Error(urdf.string() + ": cannot open robot description (does it exist?)");
+  if (!std::ifstream(urdf)) throw UrdfError(urdf.string() + ": cannot open robot description (does it exist?)");
   return loadModel(urdf, loadParameters(resolveParameterFile(urdf, parameter_set)), tip_link);
 }
 
@@ -152,7 +185,7 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
   const std::string file = urdf_path.string();
   {
     std::ifstream probe(urdf_path);
-    if (!probe) throw Error(file + ": cannot open robot description (does it exist?)");
+    if (!probe) throw UrdfError(file + ": cannot open robot description (does it exist?)");
   }
   const urdf::ModelInterfaceSharedPtr urdf = parseUrdfFile(file);
 
@@ -172,12 +205,12 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
 
   // The arm: movable joints on the path root -> tip.
   const urdf::LinkConstSharedPtr tip = urdf->getLink(tip_link);
-  if (!tip) throw Error(file + ": no tip link named \"" + tip_link + "\"");
+  if (!tip) throw UrdfError(file + ": no tip link named \"" + tip_link + "\"");
   std::vector<urdf::JointConstSharedPtr> chain;
   for (urdf::LinkConstSharedPtr l = tip; l->getParent(); l = l->getParent())
     if (isMovable(*l->parent_joint)) chain.insert(chain.begin(), l->parent_joint);
   if (static_cast<int>(chain.size()) != kNumArmDof)
-    throw Error(file + ": expected " + std::to_string(kNumArmDof) + " movable joints between \"" + root->name +
+    throw UrdfError(file + ": expected " + std::to_string(kNumArmDof) + " movable joints between \"" + root->name +
                 "\" and \"" + tip_link + "\", found " + std::to_string(chain.size()));
   std::set<std::string> chain_names;
   for (const auto& j : chain) chain_names.insert(j->name);
@@ -203,15 +236,38 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
         // urdfdom checks no ranges.
         if (!std::isfinite(inertial.mass) || inertial.mass < 0.0 || inertial.mass > 1e3 ||
             !inertial.com.allFinite() || !inertial.inertia.allFinite() || inertial.inertia.cwiseAbs().maxCoeff() > 1e4)
-          throw Error(file + ": link \"" + link->name + "\": expected an <inertial> with a finite mass of at least 0 "
+          throw UrdfError(file + ": link \"" + link->name + "\": expected an <inertial> with a finite mass of at least 0 "
                       "and at most 1000 kg, a finite origin and finite inertia entries of at most 1e4 kg m^2");
+        {
+          // A physical inertia is positive semi-definite and obeys the triangle inequality
+          // (rounding allowed for); the parameter files ask the same, with a positive minimum.
+          const Vec3 ev = Eigen::SelfAdjointEigenSolver<Mat3>(inertial.inertia, Eigen::EigenvaluesOnly).eigenvalues();
+          const double scale = ev.cwiseAbs().maxCoeff();
+          if (ev[0] < -1e-9 * scale || ev[0] + ev[1] < ev[2] * (1.0 - 1e-6) || inertial.com.norm() > 10.0)
+            throw UrdfError(file + ": link \"" + link->name + "\": expected an <inertial> whose inertia is positive "
+                        "semi-definite and obeys the triangle inequality, with its origin within 10 m of the link");
+        }
+        if (const std::string what = collisionProblem(*link); !what.empty())
+          throw UrdfError(file + ": link \"" + link->name + "\": expected " + what +
+                      " of at least 1e-6 and at most 100 m in its <collision>");
         if (auto it = parameters.links.find(link->name); it != parameters.links.end()) inertial = it->second;
         addInertia(model.bodies[body].inertial, inertial, link_in_body);
         if (parameters.payload && parameters.payload->link == link->name)
           addInertia(model.bodies[body].inertial, parameters.payload->inertial, link_in_body);
         for (const auto& joint : link->child_joints) {
           const urdf::LinkConstSharedPtr child = urdf->getLink(joint->child_link_name);
-          const Pose origin = link_in_body * toPose(joint->parent_to_joint_origin_transform);
+          const Pose joint_origin = toPose(joint->parent_to_joint_origin_transform);
+          if (!joint_origin.p.allFinite() || joint_origin.p.norm() > 100.0 || !joint_origin.R.allFinite())
+            throw UrdfError(file + ": joint \"" + joint->name + "\": expected an <origin> within 100 m of its parent link");
+          const Vec3 axis(joint->axis.x, joint->axis.y, joint->axis.z);
+          if (joint->type != urdf::Joint::FIXED && !(axis.allFinite() && axis.norm() > 1e-6))
+            throw UrdfError(file + ": joint \"" + joint->name + "\": expected an <axis> of non-zero length");
+          if (joint->limits && joint->type != urdf::Joint::FIXED &&
+              !(std::abs(joint->limits->lower) <= 1e3 && std::abs(joint->limits->upper) <= 1e3 &&
+                joint->limits->effort <= 1e6 && joint->limits->velocity <= 1e6))
+            throw UrdfError(file + ": joint \"" + joint->name + "\": expected <limit> lower and upper within +-1000 "
+                        "and effort and velocity of at most 1e6");
+          const Pose origin = link_in_body * joint_origin;
           if (chain_names.count(joint->name)) {
             int index = kNumBaseDof;
             while (chain[index - kNumBaseDof]->name != joint->name) ++index;
@@ -229,17 +285,21 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
             }
             if (!joint->limits || !(joint->limits->effort > 0.0) || !(joint->limits->velocity > 0.0) ||
                 !std::isfinite(joint->limits->effort) || !std::isfinite(joint->limits->velocity))
-              throw Error(file + ": joint \"" + joint->name + "\": expected <limit> with a finite effort > 0 and a finite velocity > 0");
+              throw UrdfError(file + ": joint \"" + joint->name + "\": expected <limit> with a finite effort > 0 and a finite velocity > 0");
             if (joint->type != urdf::Joint::CONTINUOUS &&
                 !(std::isfinite(lim.lower) && std::isfinite(lim.upper) && lim.lower < lim.upper))
-              throw Error(file + ": joint \"" + joint->name + "\": expected <limit> with finite lower < upper");
+              throw UrdfError(file + ": joint \"" + joint->name + "\": expected <limit> with finite lower < upper");
             lim.effort = joint->limits->effort;
             lim.velocity = joint->limits->velocity;
             visit(child, index, Pose::identity());
           } else {
             double q_frozen = 0.0;
-            if (joint->limits && joint->type != urdf::Joint::CONTINUOUS)
+            if (joint->limits && (joint->type == urdf::Joint::REVOLUTE || joint->type == urdf::Joint::PRISMATIC)) {
+              if (!(std::isfinite(joint->limits->lower) && std::isfinite(joint->limits->upper) &&
+                    joint->limits->lower <= joint->limits->upper))
+                throw UrdfError(file + ": joint \"" + joint->name + "\": expected <limit> with finite lower <= upper");
               q_frozen = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
+            }
             if (joint->type == urdf::Joint::PRISMATIC && joint->limits)
               finger_upper = std::min(finger_upper, std::max(joint->limits->upper, 0.0));
             visit(child, body, origin * jointMotion(*joint, q_frozen));
@@ -250,16 +310,16 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
   // Both fingers open by the same amount (sim_world drives each to half the opening).
   model.gripper_max_opening = std::isfinite(finger_upper) ? 2.0 * finger_upper : 0.0;
   for (int i = 0; i < kNv; ++i)
-    if (model.bodies[i].parent != i - 1) throw Error(file + ": internal error: bodies are not a chain");
+    if (model.bodies[i].parent != i - 1) throw UrdfError(file + ": internal error: bodies are not a chain");
 
   // Mecanum base geometry from the four wheel joints.
   const char* wheels[kNumWheels] = {"wheel_joint_fl", "wheel_joint_fr", "wheel_joint_bl", "wheel_joint_br"};
   const double sx[kNumWheels] = {1, 1, -1, -1}, sy[kNumWheels] = {1, -1, 1, -1};
   for (int w = 0; w < kNumWheels; ++w) {
     const urdf::JointConstSharedPtr j = urdf->getJoint(wheels[w]);
-    if (!j) throw Error(file + ": expected a wheel joint named \"" + wheels[w] + "\" (mecanum base, eq. 80)");
+    if (!j) throw UrdfError(file + ": expected a wheel joint named \"" + wheels[w] + "\" (mecanum base, eq. 80)");
     const Frame& f = model.frames[model.frameIndex(j->child_link_name)];
-    if (f.body != kNumBaseDof - 1) throw Error(file + ": wheel joint \"" + std::string(wheels[w]) + "\" is not on the base");
+    if (f.body != kNumBaseDof - 1) throw UrdfError(file + ": wheel joint \"" + std::string(wheels[w]) + "\" is not on the base");
     const double l = f.placement.p.x() * sx[w], d = f.placement.p.y() * sy[w];
     const urdf::LinkConstSharedPtr wl = urdf->getLink(j->child_link_name);
     double r = 0.0;
@@ -268,13 +328,13 @@ Model loadModel(const std::filesystem::path& urdf_path, const RobotParameters& p
     const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
     if (!positive(l) || !positive(d) || !positive(r) || !j->limits || !positive(j->limits->effort) ||
         !positive(j->limits->velocity))
-      throw Error(file + ": wheel \"" + std::string(wheels[w]) +
+      throw UrdfError(file + ": wheel \"" + std::string(wheels[w]) +
                   "\": expected it at (+-l, +-d) with a cylinder collision and <limit effort velocity>, both > 0 and finite");
     if (w == 0) {
       model.base = {r, l, d, j->limits->effort, j->limits->velocity};
     } else if (std::abs(l - model.base.half_length) > 1e-9 || std::abs(d - model.base.half_width) > 1e-9 ||
                std::abs(r - model.base.wheel_radius) > 1e-9) {
-      throw Error(file + ": wheel \"" + std::string(wheels[w]) + "\": the four wheels must be placed symmetrically with equal radii");
+      throw UrdfError(file + ": wheel \"" + std::string(wheels[w]) + "\": the four wheels must be placed symmetrically with equal radii");
     }
   }
   // Generalized base limits implied by the wheels (pure motion along one coordinate).
@@ -303,7 +363,7 @@ Model loadModel(JsonObject& config, const std::string& urdf_key, const std::file
                 const RobotParameters& parameters) {
   try {
     return loadModel(urdf, parameters);
-  } catch (const Error& e) {
+  } catch (const UrdfError& e) {
     config.fail(urdf_key, std::string("a robot description the model loader accepts; ") + e.what());
   }
 }

@@ -67,6 +67,11 @@ RobotParameters loadParameters(const std::filesystem::path& file) {
     a.rotor_inertia = atMost(j, "rotor_inertia", j.nonNegative("rotor_inertia"), kMaxInertia,
                              "a rotor inertia >= 0 and at most 1e4 kg m^2");
     a.gear_ratio = atMost(j, "gear_ratio", j.positive("gear_ratio"), kMaxGear, "a gear ratio > 0 and at most 1e4");
+    // The plant gives only the arm joints rotor links (docs/sim-world.md); a base rotor would be
+    // in the controller's model and not in the plant's.
+    if ((name == "base_x" || name == "base_y" || name == "base_yaw") && a.rotor_inertia != 0.0)
+      j.fail("rotor_inertia", "0 for a base coordinate (the base moves through its wheels; only arm joints have rotors)",
+             j.peek("rotor_inertia"));
     j.finish();
     p.joints[name] = a;
   }

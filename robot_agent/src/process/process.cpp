@@ -1,6 +1,7 @@
 #include "rhid/common/process.hpp"
 
 #include "rhid/common/alloc_probe.hpp"
+#include "rhid/common/output_dir.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <sstream>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace rhid::process {
@@ -46,6 +48,22 @@ CLI::Validator finiteRange(double min, double max, bool min_exclusive) {
       "NUMBER in " + range.str(), "finiteRange");
 }
 
+CLI::Validator zeroOrPositiveSeconds() {
+  const CLI::Validator in_range = finiteRange(0.0, rhid::kMaxSeconds);
+  std::ostringstream range;
+  range << "[" << rhid::kMinSeconds << ", " << rhid::kMaxSeconds << "]";
+  const std::string expected = "0 or a finite number in " + range.str();
+  return CLI::Validator(
+      [in_range, e = expected](std::string& text) -> std::string {
+        std::string copy = text;
+        if (std::string why = in_range(copy); !why.empty()) return why;
+        const double v = std::strtod(text.c_str(), nullptr);
+        if (v != 0.0 && v < rhid::kMinSeconds) return "expected " + e + ", got " + text;
+        return {};
+      },
+      "0 or NUMBER in " + range.str(), "zeroOrPositiveSeconds");
+}
+
 CLI::Option* addCommonOptions(CLI::App& app, CommonOptions& o, bool config_required) {
   CLI::Option* config = app.add_option("--config", o.config, "configuration file (JSON)");
   if (config_required) config->required();
@@ -53,7 +71,21 @@ CLI::Option* addCommonOptions(CLI::App& app, CommonOptions& o, bool config_requi
   app.add_option("--dds", o.dds, "DDS vendor: cyclone or fast")->check(CLI::IsMember({"cyclone", "fast"}))->capture_default_str();
   app.add_option("--dds-config", o.dds_config, "vendor XML config (default: the shipped loopback-only config)");
   app.add_option("--out", o.out, "run folder for logs, telemetry and the result")->capture_default_str();
-  app.add_option("--ready-fd", o.ready_fd, "file descriptor to write 'ready' to once the DDS endpoints exist");
+  app.add_option("--ready-fd", o.ready_fd, "file descriptor to write 'ready' to once the DDS endpoints exist")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            char* end = nullptr;
+            errno = 0;
+            const long fd = std::strtol(text.c_str(), &end, 10);
+            if (text.empty() || *end != '\0' || errno != 0 || fd < 0 || fd > 1 << 20)
+              return "expected an open file descriptor (a number >= 0), got \"" + text + "\"";
+            const int flags = ::fcntl(static_cast<int>(fd), F_GETFL);
+            if (flags < 0 || (flags & O_ACCMODE) == O_RDONLY)
+              return "expected a file descriptor open for writing, and " + text + " is " +
+                     (flags < 0 ? "not open" : "open for reading only");
+            return {};
+          },
+          "FD", "openForWriting"));
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
       ->capture_default_str();
@@ -73,7 +105,7 @@ int parse(CLI::App& app, int argc, char** argv, const std::string& program) {
 }
 
 std::shared_ptr<spdlog::logger> setupLogging(const std::string& name, const CommonOptions& o) {
-  std::filesystem::create_directories(o.out);
+  createOutputDirectory(o.out);
   auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>((std::filesystem::path(o.out) / (name + ".log")).string(), true);
   auto logger = std::make_shared<spdlog::logger>(name, spdlog::sinks_init_list{console, file});
@@ -103,7 +135,7 @@ void installStopHandlers() {
 }
 
 void writeResult(const CommonOptions& o, const std::string& name, const nlohmann::json& result) {
-  std::filesystem::create_directories(o.out);
+  createOutputDirectory(o.out);
   std::ofstream(std::filesystem::path(o.out) / (name + ".result.json")) << result.dump(2) << "\n";
 }
 

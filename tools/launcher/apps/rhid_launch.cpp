@@ -33,13 +33,13 @@ int main(int argc, char** argv) {
       ->check(rhid::process::positiveSeconds())
       ->capture_default_str();
   app.add_option("--grace", o.grace, "seconds between SIGTERM and SIGKILL when stopping processes")
-      ->check(rhid::process::nonNegativeSeconds())
+      ->check(rhid::process::zeroOrPositiveSeconds())
       ->capture_default_str();
   app.add_option("--timeout-exit", o.timeout_exit, "seconds the other processes have to exit once sim_world ended the run")
       ->check(rhid::process::positiveSeconds())
       ->capture_default_str();
   app.add_option("--timeout", o.timeout, "seconds of wall time for the whole run (0: no limit)")
-      ->check(rhid::process::nonNegativeSeconds())
+      ->check(rhid::process::zeroOrPositiveSeconds())
       ->capture_default_str();
   try {
     app.parse(argc, argv);

@@ -34,6 +34,8 @@ CLI::Validator finiteRange(double min, double max, bool min_exclusive = false);
 // A positive time: at least one control step (kMinSeconds).
 inline CLI::Validator positiveSeconds() { return finiteRange(rhid::kMinSeconds, rhid::kMaxSeconds); }
 inline CLI::Validator nonNegativeSeconds() { return finiteRange(0.0, rhid::kMaxSeconds, false); }
+// 0 (an option's "none" or "at once"), or a positive time of at least one control step.
+CLI::Validator zeroOrPositiveSeconds();
 
 // Parses; on --help prints and returns 0 via exit code; on a bad option prints one line.
 // Returns -1 when the program should continue.

@@ -92,8 +92,9 @@ Model loadModel(const std::filesystem::path& urdf, const RobotParameters& parame
 Model loadModel(const std::filesystem::path& urdf, const std::string& parameter_set,
                 const std::string& tip_link = "end_effector");
 
-// Same, for a description a config file names: a description the loader refuses is an error of
-// that file's field (`config`'s key `urdf_key`), with the loader's message after it.
+// Same, for a description a config file names: a description the loader refuses (a UrdfError) is
+// an error of that file's field (`config`'s key `urdf_key`), with the loader's message after it;
+// an error of the parameter set names the parameter file, as it does without a config.
 Model loadModel(JsonObject& config, const std::string& urdf_key, const std::filesystem::path& urdf,
                 const RobotParameters& parameters);
 

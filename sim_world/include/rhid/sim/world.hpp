@@ -33,8 +33,9 @@ struct WorldConfig {
   // starts from its impulse of the step before (Bullet's articulated warm starting, factor 1)
   // rather than from zero; so does the normal impulse of a contact with a robot link (Bullet
   // scales it by the change of the row's right-hand side and drops it when that changed by more
-  // than 2x; contact friction starts from zero). A state set from outside (setRobotState) clears
-  // the robot's stored impulses. docs/sim-world.md, "Solver and stepping".
+  // than 2x; contact friction starts from zero). A state set from outside (setRobotState,
+  // setObjectPose) clears the stored impulses of the robot's rows and drops its contact points.
+  // docs/sim-world.md, "Solver and stepping".
   bool solver_warm_start = true;
   double collision_margin = 0.001;   // m, every shape (Bullet's 0.04 default is larger than a finger)
   bool floor = true;                 // a static floor whose top is z = 0
