@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 
 #include "rhid/common/error.hpp"
 #include "rhid/common/json_reader.hpp"
@@ -456,6 +457,58 @@ Mission loadMission(const std::filesystem::path& file) {
                      fmt(st.window_end - st.t0) + "), got at " + fmt(st.gripper[k].at) +
                      ": a delayed start would push the action into the next state");
     }
+  }
+
+  // Guards that wait on each other in a circle: a state starts only after the state before it
+  // (its robot's plan is a sequence) and after each state its guards name has started (a
+  // "reached" or "settled" guard needs the start too). A cycle of such waits can never be
+  // broken but by the timeouts: refused like any other guard that cannot fire.
+  {
+    using Node = std::pair<std::size_t, std::size_t>;  // robot, state
+    std::vector<std::vector<int>> colour(m.robots.size());
+    for (std::size_t ri = 0; ri < m.robots.size(); ++ri) colour[ri].assign(m.robots[ri].states.size(), 0);
+    std::vector<std::pair<Node, int>> path;  // node and the guard it waits through (-1: the state before)
+    const auto name = [&](const Node& n) { return m.robots[n.first].id + " state \"" + m.robots[n.first].states[n.second].id + "\""; };
+    std::function<void(const Node&)> visit = [&](const Node& n) {
+      colour[n.first][n.second] = 1;
+      const StateSpec& st = m.robots[n.first].states[n.second];
+      std::vector<std::pair<Node, int>> waits;
+      if (n.second > 0) waits.push_back({{n.first, n.second - 1}, -1});
+      for (std::size_t k = 0; k < st.guards.size(); ++k)
+        if (st.guards[k].kind == GuardKind::kState)
+          waits.push_back({{static_cast<std::size_t>(st.guards[k].robot), static_cast<std::size_t>(st.guards[k].state)},
+                           static_cast<int>(k)});
+      for (const auto& [next, guard] : waits) {
+        path.push_back({n, guard});
+        const int c = colour[next.first][next.second];
+        if (c == 1) {
+          // The circle: from `next` along the path back to it. Reported at its first guard.
+          std::size_t from = 0;
+          while (path[from].first != next) ++from;
+          std::string circle;
+          const ParsedGuard* at = nullptr;
+          std::size_t at_robot = 0;
+          for (std::size_t i = from; i < path.size(); ++i) {
+            const auto& [node, g] = path[i];
+            const Node to = i + 1 < path.size() ? path[i + 1].first : next;
+            circle += name(node) + (g < 0 ? " follows " : " waits for ") + name(to) + (i + 1 < path.size() ? ", " : "");
+            if (g >= 0 && at == nullptr) {
+              at = &parsed_guards[node.first][node.second][static_cast<std::size_t>(g)];
+              at_robot = node.first;
+            }
+          }
+          failAt(robot_objects[at_robot], at->pointer,
+                 "expected guards that do not wait on each other in a circle: " + circle +
+                     "; none of them can start before a guard times out");
+        }
+        if (c == 0) visit(next);
+        path.pop_back();
+      }
+      colour[n.first][n.second] = 2;
+    };
+    for (std::size_t ri = 0; ri < m.robots.size(); ++ri)
+      for (std::size_t si = 0; si < m.robots[ri].states.size(); ++si)
+        if (colour[ri][si] == 0) visit({ri, si});
   }
   return m;
 }

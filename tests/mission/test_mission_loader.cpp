@@ -174,6 +174,18 @@ std::vector<BadCase> badCases() {
        },
        "/robots/robot1/states/0/guards/0", "robot2's gripper is closed at 49 s at the earliest, after this guard's timeout expires at 1 s",
        "{"},
+      // E waits for K to start, K waits for E to reach its target: each guard could fire by the
+      // schedule alone, but neither state can start before the other (accepted before).
+      {"guards_waiting_on_each_other",
+       [](ordered_json& m) {
+         r1(m, 4)["guards"].push_back(
+             {{"robot", "robot2"}, {"state", "K"}, {"condition", "started"}, {"timeout", 2.0}, {"on_timeout", "hold"}});
+         r1(m, 4)["gripper"][0]["at"] = 0.5;  // still inside the window when the start is 2 s late
+       },
+       "/robots/robot1/states/4/guards/1",
+       "expected guards that do not wait on each other in a circle: robot1 state \"E\" waits for robot2 state \"K\", "
+       "robot2 state \"K\" waits for robot1 state \"E\"; none of them can start before a guard times out",
+       "{"},
       {"guard_timeout_longer_than_the_idle_time", [](ordered_json& m) { r2(m, 3)["guards"][0]["timeout"] = 1.5; },
        "/robots/robot2/states/3/guards/0/timeout", "expected a timeout <= 1 s (the state's idle time after t_d), got 1.5 s",
        "\"timeout\""},
