@@ -168,6 +168,25 @@ Scenario loadScenario(const std::filesystem::path& file) {
       o.requireUniqueName("name", ob.name, names, "the scenario's obstacles");
       s.obstacles.push_back(ob);
     }
+    // An obstacle that overlaps the robot at the start is a penetration the plant resolves
+    // violently (an obstacle on the robot's base ran to errors of 1e27 m): measured in Bullet on
+    // the robot's collision shapes, as the runs' minimum distance is.
+    World probe;
+    RobotSpec spec;
+    spec.name = "robot";
+    spec.urdf = s.urdf;
+    spec.parameters = loadParameters(s.truth);
+    spec.q0 = s.q0;
+    const int rb = probe.addRobot(spec);
+    for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+      const DistanceResult d = probe.distanceToObstacle(rb, addScenarioObstacle(probe, s.obstacles[k]));
+      if (d.valid && !(d.distance > 0.0)) {
+        char depth[64];
+        std::snprintf(depth, sizeof depth, "%.1f mm", -1e3 * d.distance);
+        root.fail("obstacles/" + std::to_string(k), "an obstacle clear of the robot at the start (at t = 0 it overlaps " +
+                      probe.linkName(rb, d.robot_link) + " by " + depth + ")");
+      }
+    }
   }
 
   JsonObject ctl = root.object("controller");

@@ -720,6 +720,16 @@ TEST_F(ConfigErrors, FuzzedInputsGetOneLineEach) {
   }
   const fs::path w = world([](json& j) { j["obstacles"][0]["name"] = "robot1/base"; });
   expectError(run(SIM_WORLD_EXE, common(w) + " --clock lockstep"), w, "/obstacles/0/name", "a name without '/'");
+  // Bodies that overlap at the start (an obstacle on the robot ran to errors of 1e27 m).
+  const fs::path on = scenario("exp2", [](json& sc) { sc["obstacles"][1]["center"] = {0.0, 0.0, 0.5}; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + on.string() + " --out " + (dir_ / "out").string()), on, "/obstacles/1",
+              "an obstacle clear of the robot at the start (at t = 0 it overlaps base_link by");
+  const fs::path two = world([](json& j) { j["robots"][1]["q0"] = j["robots"][0]["q0"]; });
+  expectError(run(SIM_WORLD_EXE, common(two) + " --clock lockstep"), two, "/robots/1/q0",
+              "a start clear of robot \"robot1\" (its ");
+  const fs::path wall = world([](json& j) { j["robots"][0]["q0"][0] = 0.0; });
+  expectError(run(SIM_WORLD_EXE, common(wall) + " --clock lockstep"), wall, "/obstacles/0",
+              "an obstacle clear of robot \"robot1\" at the start (its ");
   const std::string out = " --out " + (dir_ / "out").string();
   const fs::path h = scenario("exp1_a", [](json& sc) { sc["controller"]["hierarchy"] = {"joint_limits", "orientation"}; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + h.string() + out), h, "/controller/hierarchy", "a hierarchy with \"position\"");
