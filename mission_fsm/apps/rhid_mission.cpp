@@ -71,8 +71,16 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 3;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    // One line, named: CLI11's own message takes two, and reads "A subcommand is required"
+    // for a misspelt one.
+    const std::string first = argc > 1 ? argv[1] : "";
+    if (!first.empty() && first[0] != '-' && first != "validate" && first != "schedule" && first != "check")
+      std::fprintf(stderr, "rhid_mission: unknown subcommand \"%s\" (expected validate, schedule or check; see --help)\n",
+                   first.substr(0, 64).c_str());
+    else
+      std::fprintf(stderr, "rhid_mission: %s (see --help)\n", e.what());
+    return 3;
   }
   try {
     const Mission m = loadMission(file);

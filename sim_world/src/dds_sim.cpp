@@ -127,8 +127,9 @@ int runDdsSim(DdsSimOptions& opt) {
   for (std::size_t i = 0; i < obstacles.size(); ++i) tracked.push_back({wf.obstacles[i].name, 2000 + int(i), Tracked::kObstacle, int(i)});
   for (std::size_t i = 0; i < bins.size(); ++i) tracked.push_back({wf.bins[i].name, 3000 + int(i), Tracked::kBin, int(i)});
   if (tracked.size() > static_cast<std::size_t>(msg::kMaxBodies))
-    throw Error(wf.file + ": " + std::to_string(tracked.size()) + " tracked bodies, the mocap frame holds " +
-                std::to_string(msg::kMaxBodies));
+    throw Error(wf.file + ": /robots, /objects, /obstacles, /bins: expected at most " + std::to_string(msg::kMaxBodies) +
+                " tracked bodies (2 per robot, 1 per object, obstacle and bin: what a mocap frame holds), got " +
+                std::to_string(tracked.size()));
 
   // DDS.
   auto participant = dds::makeParticipant(opt.common.dds, opt.common.domain, {opt.common.dds_config, "sim_world"});

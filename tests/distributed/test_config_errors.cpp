@@ -351,6 +351,13 @@ TEST_F(ConfigErrors, OptionsThatAreNotFiniteOrDoNotApply) {
   const Outcome tiny = run(SIM_WORLD_EXE, common(w) + " --clock lockstep --duration 1e-400");
   EXPECT_EQ(tiny.status, 2) << tiny.out;
   EXPECT_NE(tiny.out.find("got 1e-400, which is too close to 0 for a double"), std::string::npos) << tiny.out;
+  for (const std::string domain : {"0x10", "160.0", "231"}) {  // "0x10" ran on domain 16
+    const Outcome d = run(SIM_WORLD_EXE, "--config " + w.string() + " --dds cyclone --out " + (dir_ / "out").string() +
+                                             " --clock lockstep --domain " + domain);
+    EXPECT_EQ(d.status, 2) << d.out;
+    EXPECT_NE(d.out.find("--domain: expected a domain id, an integer from 0 to 230 in decimal digits, got \"" + domain),
+              std::string::npos) << d.out;
+  }
   const Outcome seed = run(SIM_WORLD_EXE, common(w) + " --clock lockstep --seed -5");
   EXPECT_EQ(seed.status, 2) << seed.out;
   EXPECT_NE(seed.out.find("--seed"), std::string::npos) << seed.out;

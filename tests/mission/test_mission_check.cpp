@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "mission_test_support.hpp"
@@ -172,6 +173,17 @@ TEST(MissionCheckCli, PrintsTheTableAndExitsWithTheVerdict) {
   EXPECT_NE(help.out.find("--tbg-order"), std::string::npos);
   const Command usage = runCommand(exe);
   EXPECT_NE(usage.status, 0);
+  // Usage errors are one line naming the program (they were CLI11's two, and a misspelt
+  // subcommand read "A subcommand is required").
+  const Command typo = runCommand(exe + " chekc " + test::exampleMissionPath().string());
+  EXPECT_EQ(typo.status, 3) << typo.out;
+  EXPECT_NE(typo.out.find("rhid_mission: unknown subcommand \"chekc\" (expected validate, schedule or check"), std::string::npos)
+      << typo.out;
+  EXPECT_EQ(std::count(typo.out.begin(), typo.out.end(), '\n'), 1) << typo.out;
+  const Command no_file = runCommand(exe + " check");
+  EXPECT_EQ(no_file.status, 3) << no_file.out;
+  EXPECT_NE(no_file.out.find("rhid_mission: FILE is required"), std::string::npos) << no_file.out;
+  EXPECT_EQ(std::count(no_file.out.begin(), no_file.out.end(), '\n'), 1) << no_file.out;
 }
 
 }  // namespace

@@ -64,10 +64,22 @@ CLI::Validator zeroOrPositiveSeconds() {
       "0 or NUMBER in " + range.str(), "zeroOrPositiveSeconds");
 }
 
+CLI::Validator domainId() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 3 &&
+                            text.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits || std::stoi(text) > 230)
+          return "expected a domain id, an integer from 0 to 230 in decimal digits, got \"" + text.substr(0, 64) + "\"";
+        return {};
+      },
+      "INT in [0, 230]", "domainId");
+}
+
 CLI::Option* addCommonOptions(CLI::App& app, CommonOptions& o, bool config_required) {
   CLI::Option* config = app.add_option("--config", o.config, "configuration file (JSON)");
   if (config_required) config->required();
-  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 230))->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id")->check(domainId())->capture_default_str();
   app.add_option("--dds", o.dds, "DDS vendor: cyclone or fast")->check(CLI::IsMember({"cyclone", "fast"}))->capture_default_str();
   app.add_option("--dds-config", o.dds_config, "vendor XML config (default: the shipped loopback-only config)");
   app.add_option("--out", o.out, "run folder for logs, telemetry and the result")->capture_default_str();

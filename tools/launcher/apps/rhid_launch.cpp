@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "run folder (created if missing)")->required();
   app.add_option("--dds", vendor, "DDS vendor of every process and of the launcher, overriding the config")
       ->check(CLI::IsMember({"cyclone", "fast"}));
-  app.add_option("--domain", domain, "DDS domain id, overriding the config's \"domain\"")->check(CLI::Range(0, 230));
+  app.add_option("--domain", domain, "DDS domain id, overriding the config's \"domain\"")->check(rhid::process::domainId());
   app.add_option("--timeout-ready", o.timeout_ready, "seconds each process has to signal ready")
       ->check(rhid::process::positiveSeconds())
       ->capture_default_str();

@@ -36,6 +36,9 @@ inline CLI::Validator positiveSeconds() { return finiteRange(rhid::kMinSeconds, 
 inline CLI::Validator nonNegativeSeconds() { return finiteRange(0.0, rhid::kMaxSeconds, false); }
 // 0 (an option's "none" or "at once"), or a positive time of at least one control step.
 CLI::Validator zeroOrPositiveSeconds();
+// A DDS domain id written in decimal digits, 0..230 (CLI11 alone took "0x10" as 16 and said
+// "not in range" of "160.0").
+CLI::Validator domainId();
 
 // Parses; on --help prints and returns 0 via exit code; on a bad option prints one line.
 // Returns -1 when the program should continue.
