@@ -74,6 +74,10 @@ HubConfig loadHubConfig(const std::filesystem::path& file) {
     FrameSpec s;
     s.name = f.string("name");
     if (!names.insert(s.name).second) f.fail("name", "a frame name used once");
+    for (const auto& r : c.world.robots)
+      if (s.name == r.name + "/gripper")
+        f.fail("name", "a name other than \"" + s.name + "\", the frame the hub adds for robot " + r.name + "'s gripper",
+               &f.raw("name"));
     if (s.name.empty() || s.name.size() > sim::kWireNameLength)
       f.fail("name", "a non-empty frame name of at most " + std::to_string(sim::kWireNameLength) + " characters", &f.raw("name"));
     s.id = next_id++;

@@ -179,6 +179,12 @@ TEST_F(ConfigErrors, HubFrameNameTooLongForTheWire) {
   expectError(run(HUB_EXE, common(f)), f, "/frames/0/name", "at most 31 characters");
 }
 
+// The hub adds "<robot>/gripper" itself; a configured frame of that name went out twice.
+TEST_F(ConfigErrors, HubFrameNamedLikeAGripperFrame) {
+  const fs::path f = hub([](json& h) { h["frames"][0]["name"] = "robot1/gripper"; });
+  expectError(run(HUB_EXE, common(f)), f, "/frames/0/name", "a name other than \"robot1/gripper\", the frame the hub adds");
+}
+
 TEST_F(ConfigErrors, HubFrameOnABodyTheMocapDoesNotTrack) {
   const fs::path f = hub([](json& h) { h["frames"][0]["body"] = "cup"; });
   const Outcome o = run(HUB_EXE, common(f));
@@ -725,6 +731,10 @@ TEST_F(ConfigErrors, FuzzedInputsGetOneLineEach) {
     EXPECT_NE(o.out.find(f.string() + ":1: expected JSON nested at most 64 levels deep"), std::string::npos) << o.out;
     EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
   }
+  // A NUL in a string value: the message showed the value cut at it, with no closing quote.
+  const fs::path nul = scenario("exp1_a", [](json& sc) { sc["name"] = std::string("exp\0xx", 6); });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + nul.string() + " --out " + (dir_ / "out").string()), nul, "/name",
+              "got the string \"exp\\u0000xx\"");
   const fs::path w = world([](json& j) { j["obstacles"][0]["name"] = "robot1/base"; });
   expectError(run(SIM_WORLD_EXE, common(w) + " --clock lockstep"), w, "/obstacles/0/name", "a name without '/'");
   // Bodies that overlap at the start (an obstacle on the robot ran to errors of 1e27 m).

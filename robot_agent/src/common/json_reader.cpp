@@ -269,7 +269,10 @@ std::string describeJson(const nlohmann::json& value) {
   switch (value.type()) {
     case nlohmann::json::value_t::null: return "null";
     case nlohmann::json::value_t::boolean: return std::string("the boolean ") + (value.get<bool>() ? "true" : "false");
-    case nlohmann::json::value_t::string: return "the string \"" + shortened(value.get<std::string>()) + "\"";
+    case nlohmann::json::value_t::string:
+      // As JSON: a NUL or a newline in the value would cut or break the one-line message.
+      return "the string " +
+             nlohmann::json(shortened(value.get<std::string>())).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     case nlohmann::json::value_t::array: return "an array of " + std::to_string(value.size());
     case nlohmann::json::value_t::object: return "an object";
     case nlohmann::json::value_t::number_integer:
