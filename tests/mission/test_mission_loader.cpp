@@ -96,7 +96,7 @@ ordered_json& r2(ordered_json& m, int state) { return m["robots"]["robot2"]["sta
 std::vector<BadCase> badCases() {
   return {
       {"missing_urdf", [](ordered_json& m) { m["robots"]["robot1"]["urdf"] = "/nonexistent/youbot.urdf"; },
-       "/robots/robot1/urdf", "an existing robot description file (/nonexistent/youbot.urdf cannot be opened)", "\"urdf\""},
+       "/robots/robot1/urdf", "an existing robot description file (/nonexistent/youbot.urdf: it does not exist)", "\"urdf\""},
       // A name longer than the file system takes (a filesystem_error once escaped the loader).
       {"urdf_name_too_long", [](ordered_json& m) { m["robots"]["robot1"]["urdf"] = std::string(300, 'y') + ".urdf"; },
        "/robots/robot1/urdf", "an existing robot description file (", "\"urdf\""},
@@ -289,7 +289,9 @@ TEST(MissionLoader, ARepeatedKeyIsAnErrorNotASilentChoice) {
 
 TEST(MissionLoader, AMissingFileIsNamed) {
   const std::string message = test::loadError("/nonexistent/mission.json");
-  EXPECT_EQ(message, "/nonexistent/mission.json: cannot open file (does it exist?)");
+  EXPECT_EQ(message, "/nonexistent/mission.json: cannot open file (it does not exist)");
+  // A device opens, but is not a file (it read as "does it exist?").
+  EXPECT_EQ(test::loadError("/dev/null"), "/dev/null: cannot open file (it is not a regular file)");
 }
 
 TEST(MissionLoader, ADirectoryIsNamedNotParsed) {

@@ -34,7 +34,7 @@ std::string readText(const std::filesystem::path& file) {
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec)) throw Error(file.string() + ": expected a file, found a directory");
   std::ifstream in(file);
-  if (!in || !isReadableFile(file)) throw Error(file.string() + ": cannot open file (does it exist?)");
+  if (!in || !isReadableFile(file)) throw Error(file.string() + ": cannot open file (" + whyNotReadable(file) + ")");
   std::stringstream buffer;
   buffer << in.rdbuf();
   return buffer.str();
@@ -524,11 +524,21 @@ bool isReadableFile(const std::filesystem::path& file) {
   return static_cast<bool>(std::ifstream(file));
 }
 
+std::string whyNotReadable(const std::filesystem::path& file) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(file, ec);
+  if (!std::filesystem::exists(st)) return "it does not exist";
+  if (std::filesystem::is_directory(st)) return "it is a directory";
+  if (!std::filesystem::is_regular_file(st)) return "it is not a regular file";
+  return "it cannot be read";
+}
+
 std::filesystem::path JsonObject::existingFile(const std::string& key, const std::filesystem::path& dir,
                                                const std::string& what) {
   const std::string name = string(key);
   const std::filesystem::path p = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
-  if (name.empty() || !isReadableFile(p)) fail(key, what + " (" + shortened(p.string()) + " cannot be opened)");
+  if (name.empty()) fail(key, what + " (got an empty path)");
+  if (!isReadableFile(p)) fail(key, what + " (" + shortened(p.string()) + ": " + whyNotReadable(p) + ")");
   return p;
 }
 

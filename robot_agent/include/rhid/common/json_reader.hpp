@@ -24,6 +24,9 @@ nlohmann::json readJsonFile(const std::filesystem::path& file);
 // A regular file that can be opened for reading. Never throws (a name too long for the file
 // system, say, is simply not a readable file).
 bool isReadableFile(const std::filesystem::path& file);
+// Why a path is not a readable regular file: "it does not exist", "it is a directory", "it is
+// not a regular file" (a device, a pipe) or "it cannot be read".
+std::string whyNotReadable(const std::filesystem::path& file);
 
 // Source lines of the values of a parsed file, by JSON pointer (as JsonObject spells them:
 // "/robots/robot1/states/0/t_d"). A member's line is the line of its key; an array element's
