@@ -80,9 +80,8 @@ class JointMotor : public btMultiBodyJointMotor {
 };
 
 // A hard stop. Bullet creates a bound's row only in a step that starts at or past the bound (its
-// position, q - lower or upper - q, at most 0); far from both bounds (0.01 + 4 |qd| dt) this
-// skips even that test. A bound without a row this step keeps no stored impulse: the warm start
-// of its next row must not come from an old contact with the stop.
+// position, q - lower or upper - q, at most 0). A bound without a row this step keeps no stored
+// impulse: the warm start of its next row must not come from an old contact with the stop.
 class JointLimit : public btMultiBodyJointLimitConstraint {
  public:
   using btMultiBodyJointLimitConstraint::btMultiBodyJointLimitConstraint;
@@ -90,12 +89,6 @@ class JointLimit : public btMultiBodyJointLimitConstraint {
   int getIslandIdB() const override { return multiBodyIsland(m_bodyB); }
   void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
                             const btContactSolverInfo& info) override {
-    const btScalar q = m_bodyA->getJointPos(m_linkA);
-    const btScalar reach = 0.01 + 4.0 * btFabs(m_bodyA->getJointVel(m_linkA)) * info.m_timeStep;
-    if (q - m_lowerBound > reach && m_upperBound - q > reach) {
-      for (int row = 0; row < getNumRows(); ++row) internalSetAppliedImpulse(row, 0.0);
-      return;
-    }
     btMultiBodyJointLimitConstraint::createConstraintRows(rows, data, info);
     for (int row = 0; row < getNumRows(); ++row)
       if (getPosition(row) > 0) internalSetAppliedImpulse(row, 0.0);
