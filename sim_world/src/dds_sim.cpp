@@ -100,20 +100,17 @@ int runDdsSim(DdsSimOptions& opt) {
   for (const WorldBin& b : wf.bins) bins.push_back(world.addBin(b.name, b.pose, b.outer_half_xy, b.height, b.wall_thickness));
   // Robots that overlap each other or an obstacle at the start are a penetration the plant
   // resolves violently; measured in Bullet on the collision shapes, as the runs' distances are.
-  const auto overlap = [&](const DistanceResult& d, int robot) {
-    char depth[64];
-    std::snprintf(depth, sizeof depth, "%.1f mm", -1e3 * d.distance);
-    return "its " + world.linkName(robots[robot], d.robot_link) + " overlaps by " + depth;
-  };
   for (int i = 0; i < nr; ++i) {
     for (int j = i + 1; j < nr; ++j)
-      if (const DistanceResult d = world.distanceBetweenRobots(robots[j], robots[i], 0.05); d.valid && !(d.distance > 0.0))
+      if (const std::string why = startOverlap(world, robots[j], world.distanceBetweenRobots(robots[j], robots[i], 0.05));
+          !why.empty())
         throw Error(wf.file + ": /robots/" + std::to_string(j) + "/q0: expected a start clear of robot \"" + wf.robots[i].name +
-                    "\" (" + overlap(d, j) + ")");
+                    "\" (" + why + ")");
     for (std::size_t k = 0; k < obstacles.size(); ++k)
-      if (const DistanceResult d = world.distanceToObstacle(robots[i], obstacles[k], 0.05); d.valid && !(d.distance > 0.0))
+      if (const std::string why = startOverlap(world, robots[i], world.distanceToObstacle(robots[i], obstacles[k], 0.05));
+          !why.empty())
         throw Error(wf.file + ": /obstacles/" + std::to_string(k) + ": expected an obstacle clear of robot \"" +
-                    wf.robots[i].name + "\" at the start (" + overlap(d, i) + ")");
+                    wf.robots[i].name + "\" at the start (" + why + ")");
   }
 
   std::vector<Tracked> tracked;

@@ -36,6 +36,13 @@ Quat readOrientation(JsonObject& goal) {
 
 }  // namespace
 
+std::string startOverlap(const World& world, int robot, const DistanceResult& d) {
+  if (!d.valid || d.distance > 0.0) return {};
+  char depth[64];
+  std::snprintf(depth, sizeof depth, "%.1f mm", -1e3 * d.distance);
+  return "its " + world.linkName(robot, d.robot_link) + " overlaps by " + depth;
+}
+
 int addScenarioObstacle(World& world, const ScenarioObstacle& ob) {
   ObstacleSpec os;
   os.name = ob.name;
@@ -179,13 +186,8 @@ Scenario loadScenario(const std::filesystem::path& file) {
     spec.q0 = s.q0;
     const int rb = probe.addRobot(spec);
     for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
-      const DistanceResult d = probe.distanceToObstacle(rb, addScenarioObstacle(probe, s.obstacles[k]));
-      if (d.valid && !(d.distance > 0.0)) {
-        char depth[64];
-        std::snprintf(depth, sizeof depth, "%.1f mm", -1e3 * d.distance);
-        root.fail("obstacles/" + std::to_string(k), "an obstacle clear of the robot at the start (at t = 0 it overlaps " +
-                      probe.linkName(rb, d.robot_link) + " by " + depth + ")");
-      }
+      const std::string why = startOverlap(probe, rb, probe.distanceToObstacle(rb, addScenarioObstacle(probe, s.obstacles[k])));
+      if (!why.empty()) root.fail("obstacles/" + std::to_string(k), "an obstacle clear of the robot at the start (" + why + ")");
     }
   }
 

@@ -740,7 +740,7 @@ TEST_F(ConfigErrors, FuzzedInputsGetOneLineEach) {
   // Bodies that overlap at the start (an obstacle on the robot ran to errors of 1e27 m).
   const fs::path on = scenario("exp2", [](json& sc) { sc["obstacles"][1]["center"] = {0.0, 0.0, 0.5}; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + on.string() + " --out " + (dir_ / "out").string()), on, "/obstacles/1",
-              "an obstacle clear of the robot at the start (at t = 0 it overlaps base_link by");
+              "an obstacle clear of the robot at the start (its base_link overlaps by");
   const fs::path two = world([](json& j) { j["robots"][1]["q0"] = j["robots"][0]["q0"]; });
   expectError(run(SIM_WORLD_EXE, common(two) + " --clock lockstep"), two, "/robots/1/q0",
               "a start clear of robot \"robot1\" (its ");

@@ -34,8 +34,13 @@ struct ScenarioObstacle {
 };
 
 class World;
+struct DistanceResult;
 // Adds the obstacle to the world, static or moving along its path (kinematic); returns its id.
 int addScenarioObstacle(World& world, const ScenarioObstacle& ob);
+
+// "" when the distance is positive; otherwise what overlaps at the start, for a config error:
+// "its base_link overlaps by 87.5 mm".
+std::string startOverlap(const World& world, int robot, const DistanceResult& d);
 
 struct Acceptance {
   std::optional<double> final_position_error_m = 0.005;  // at t_f; unset: reported only
