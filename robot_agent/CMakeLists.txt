@@ -10,7 +10,9 @@ add_library(rhid_model_lib STATIC
   src/model/parameters.cpp
   src/model/model.cpp
   src/model/algorithms.cpp
-  src/model/base_kinematics.cpp)
+  src/model/base_kinematics.cpp
+  src/model/spd_inverse.cpp
+  src/model/sincos.cpp)
 target_include_directories(rhid_model_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rhid_model_lib PUBLIC rhid_common Eigen3::Eigen PRIVATE PkgConfig::URDFDOM)
 rhid_target_defaults(rhid_model_lib)

@@ -1,6 +1,8 @@
 rhid_add_gtest(test_model_vs_kdl LABEL "model;verification" SOURCES test_model_vs_kdl.cpp LIBS rhid_kdl_reference)
 rhid_add_gtest(test_model_properties LABEL "model;verification" SOURCES test_model_properties.cpp LIBS rhid_model_lib)
 rhid_add_gtest(test_model_loader LABEL "model" SOURCES test_model_loader.cpp LIBS rhid_model_lib)
+rhid_add_gtest(test_spd_inverse LABEL "model;verification" SOURCES test_spd_inverse.cpp LIBS rhid_model_lib)
+rhid_add_gtest(test_sincos LABEL "model;verification" SOURCES test_sincos.cpp LIBS rhid_model_lib)
 rhid_add_gtest(test_model_no_alloc LABEL "model" SOURCES test_model_no_alloc.cpp LIBS rhid_model_lib)
 rhid_add_gtest(test_rhid_model_cli LABEL "model;cli" SOURCES test_rhid_model_cli.cpp LIBS rhid_model_lib)
 target_compile_definitions(test_rhid_model_cli PRIVATE RHID_MODEL_EXE="$<TARGET_FILE:rhid_model>")

@@ -5,6 +5,7 @@
 #include "rhid/common/error.hpp"
 #include "rhid/model/algorithms.hpp"
 #include "rhid/model/base_kinematics.hpp"
+#include "rhid/model/spd_inverse.hpp"
 
 namespace rhid {
 
@@ -25,49 +26,6 @@ std::string taskKindName(TaskKind kind) {
   }
   return "?";
 }
-
-namespace {
-
-// A^-1 of a symmetric positive-definite matrix from its Cholesky factor A = L L^T:
-// A^-1 = L^-T L^-1, symmetric by construction. Not positive definite: NaN (the hierarchy then
-// refuses the step).
-void inverseSpd(const MatN& A, MatN& Ainv) {
-  // One division per pivot: the other entries multiply by the pivot's reciprocal.
-  MatN L = MatN::Zero();
-  VecN inv_diag;  // 1 / L(j, j)
-  for (int j = 0; j < kNv; ++j) {
-    double d = A(j, j);
-    for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
-    if (!(d > 0.0)) {
-      Ainv.setConstant(std::nan(""));
-      return;
-    }
-    L(j, j) = std::sqrt(d);
-    inv_diag[j] = 1.0 / L(j, j);
-    for (int i = j + 1; i < kNv; ++i) {
-      double s = A(i, j);
-      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
-      L(i, j) = s * inv_diag[j];
-    }
-  }
-  MatN G = MatN::Zero();  // G = L^-1, lower triangular
-  for (int j = 0; j < kNv; ++j) {
-    G(j, j) = inv_diag[j];
-    for (int i = j + 1; i < kNv; ++i) {
-      double s = 0.0;
-      for (int k = j; k < i; ++k) s -= L(i, k) * G(k, j);
-      G(i, j) = s * inv_diag[i];
-    }
-  }
-  for (int j = 0; j < kNv; ++j)
-    for (int i = j; i < kNv; ++i) {
-      double s = 0.0;
-      for (int k = i; k < kNv; ++k) s += G(k, i) * G(k, j);
-      Ainv(i, j) = Ainv(j, i) = s;
-    }
-}
-
-}  // namespace
 
 RhidController::RhidController(const Model& model, const RhidControllerConfig& config)
     : model_(model),
@@ -141,7 +99,7 @@ const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& q
     safeTorque(q, qd);
   } else {
     computeAllTerms(model_, data_, q, qd);
-    inverseSpd(data_.A, Ainv_);
+    inverseSpd(data_.A, Ainv_);  // not positive definite: NaN, and the hierarchy refuses the step
     const MatN& Ainv = Ainv_;
     frames_.clear();
     const Pose ee = measured_ee ? *measured_ee : frames_.get(model_, data_, position_.frame()).pose;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "rhid/model/sincos.hpp"
+
 namespace rhid {
 
 namespace {
@@ -46,13 +48,13 @@ inline int coordinateAxis(const Vec3& axis, double& sign) {
   return a;
 }
 
-// R Rot(axis, q) for a unit axis. About a coordinate axis a (+-x, +-y, +-z: every joint of the
-// robots here) only two columns change, c R_i + s R_j and c R_j - s R_i; other axes go through
-// the axis-angle formula.
-inline Mat3 rotateAbout(const Mat3& R, int a, double sign, const Vec3& axis, double q) {
+// R Rot(axis, q) for a unit axis, with sin q and cos q given. About a coordinate axis a (+-x,
+// +-y, +-z: every joint of the robots here) only two columns change, c R_i + s R_j and
+// c R_j - s R_i; other axes go through the axis-angle formula.
+inline Mat3 rotateAbout(const Mat3& R, int a, double sign, const Vec3& axis, double q, double sin_q, double cos_q) {
   if (a < 0) return R * Eigen::AngleAxisd(q, axis).toRotationMatrix();
   const int i = (a + 1) % 3, j = (a + 2) % 3;  // e_i -> c e_i + s e_j, e_j -> -s e_i + c e_j
-  const double s = sign * std::sin(q), c = std::cos(q);
+  const double s = sign * sin_q, c = cos_q;
   Mat3 out;
   out.col(a) = R.col(a);
   out.col(i) = c * R.col(i) + s * R.col(j);
@@ -170,13 +172,15 @@ Data::Data(const Model&) {
 }
 
 void forwardKinematics(const Model& model, Data& data, const VecN& q) {
+  VecN sin_q, cos_q;  // every coordinate at once (the prismatic ones' are not used)
+  sinCos(q, sin_q, cos_q);
   for (int i = 0; i < kNv; ++i) {
     const Body& b = model.bodies[i];
     double sign = 1.0;
     const int a = coordinateAxis(b.axis, sign);
     Pose joint = b.placement;
     if (b.type == JointType::kRevolute) {
-      joint.R = rotateAbout(b.placement.R, a, sign, b.axis, q[i]);
+      joint.R = rotateAbout(b.placement.R, a, sign, b.axis, q[i], sin_q[i], cos_q[i]);
     } else {
       joint.p = b.placement.p + b.placement.R * (b.axis * q[i]);
     }
