@@ -25,6 +25,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
+// How far an object may start inside another body: 0 is resting on it; the rest allows for the
+// rounding of the file's numbers (Bullet's contact solve takes out a penetration this small
+// within a step or two).
+constexpr double kObjectStartTolerance = 1e-3;  // m
+
 std::string secondsText(double s) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g s", s);
@@ -111,6 +116,30 @@ int runDdsSim(DdsSimOptions& opt) {
           !why.empty())
         throw Error(wf.file + ": /obstacles/" + std::to_string(k) + ": expected an obstacle clear of robot \"" +
                     wf.robots[i].name + "\" at the start (" + why + ")");
+    for (std::size_t k = 0; k < bins.size(); ++k)
+      if (const std::string why = startOverlap(world, robots[i], world.distanceToObstacle(robots[i], bins[k], 0.05));
+          !why.empty())
+        throw Error(wf.file + ": /bins/" + std::to_string(k) + "/pose: expected a bin clear of robot \"" +
+                    wf.robots[i].name + "\" at the start (" + why + ")");
+  }
+  // Objects may rest on a surface (a distance of 0, give or take the rounding of the file's
+  // numbers), not start inside anything: the solver would push them out at once.
+  using Kind = World::BodyKind;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const auto check = [&](Kind kind, int index, const std::string& what) {
+      const DistanceResult d = world.distanceFromObject(objects[i], kind, index, 0.01);
+      if (!d.valid || d.distance >= -kObjectStartTolerance) return;
+      char depth[64];
+      std::snprintf(depth, sizeof depth, "%.1f mm", -1e3 * d.distance);
+      const std::string into = kind == Kind::kRobot ? "its " + world.linkName(index, d.other_link) : "it";
+      throw Error(wf.file + ": /objects/" + std::to_string(i) + "/pose: expected an object clear of " + what +
+                  " at the start (it is " + depth + " into " + into + "; resting on a surface is fine)");
+    };
+    check(Kind::kFloor, -1, "the floor");
+    for (std::size_t k = 0; k < obstacles.size(); ++k) check(Kind::kObstacle, obstacles[k], "obstacle \"" + wf.obstacles[k].name + "\"");
+    for (std::size_t k = 0; k < bins.size(); ++k) check(Kind::kObstacle, bins[k], "bin \"" + wf.bins[k].name + "\"");
+    for (int k = 0; k < nr; ++k) check(Kind::kRobot, robots[k], "robot \"" + wf.robots[k].name + "\"");
+    for (std::size_t k = 0; k < i; ++k) check(Kind::kObject, objects[k], "object \"" + wf.objects[k].name + "\"");
   }
 
   std::vector<Tracked> tracked;

@@ -412,6 +412,7 @@ int World::addObject(const ObjectSpec& spec) {
   o->body->setUserIndex(kKindObject);
   o->body->setUserIndex2(index);
   w.world->addRigidBody(o->body.get(), kGroupObject, kMaskObject);
+  o->pieces.push_back({shape.get(), o->body.get(), btTransform::getIdentity(), -1});
   o->shape = std::move(shape);
   w.objects.push_back(std::move(o));
   for (auto& r : w.robots) r->grasps.resize(w.objects.size());
@@ -599,6 +600,25 @@ DistanceResult World::distanceToObstacle(int robot, int obstacle, double max_dis
 DistanceResult World::distanceBetweenRobots(int robot_a, int robot_b, double max_distance) const {
   if (robot_a == robot_b) throw Error("sim world: distanceBetweenRobots needs two different robots");
   return impl_->distance(impl_->robot(robot_a).pieces, impl_->robot(robot_b).pieces, max_distance, true);
+}
+
+DistanceResult World::distanceFromObject(int object, BodyKind other, int index, double max_distance) const {
+  const Impl& w = *impl_;
+  const std::vector<ConvexPiece>& a = w.object(object).pieces;
+  switch (other) {
+    case BodyKind::kRobot: return w.distance(a, w.robot(index).pieces, max_distance, true);
+    case BodyKind::kObstacle: return w.distance(a, w.obstacle(index).pieces, max_distance, false);
+    case BodyKind::kObject:
+      if (index == object) throw Error("sim world: distanceFromObject needs two different objects");
+      return w.distance(a, w.object(index).pieces, max_distance, false);
+    case BodyKind::kFloor: {
+      if (!w.floor) return {};
+      const std::vector<ConvexPiece> floor{
+          {static_cast<const btConvexShape*>(w.floor_shape.get()), w.floor.get(), btTransform::getIdentity(), -1}};
+      return w.distance(a, floor, max_distance, false);
+    }
+  }
+  return {};
 }
 
 const ContactReport& World::contacts(int robot) const { return impl_->robot(robot).contacts; }

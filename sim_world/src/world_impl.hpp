@@ -173,6 +173,7 @@ struct Object {
   std::string name;
   std::unique_ptr<btCollisionShape> shape;
   std::unique_ptr<btRigidBody> body;
+  std::vector<ConvexPiece> pieces;  // its one shape, for the distance queries
 };
 
 // Builds a robot's multibody from its URDF (robot_builder.cpp).

@@ -863,3 +863,33 @@ TEST_F(ConfigErrors, AgentMissionRobotWithoutNominalParametersNamesTheMission) {
   expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), mission_file, "/robots/robot2/urdf",
               "expected a robot model the check can load with the nominal parameters beside it");
 }
+
+TEST_F(ConfigErrors, ObjectsAndBinsThatStartInsideAnotherBody) {
+  // The shipped bar stands on the table (distance 0) and loads (TheUnchangedCopiesLoad); 20 mm
+  // lower it starts inside the table.
+  const fs::path table = world([](json& j) { j["objects"][0]["pose"]["position"][2] = 0.27; });
+  expectError(run(SIM_WORLD_EXE, common(table) + " --clock lockstep"), table, "/objects/0/pose",
+              "an object clear of obstacle \"table\" at the start (it is 20.0 mm into it;");
+  const fs::path floor = world([](json& j) { j["objects"][0]["pose"]["position"] = {-1.5, 1.0, 0.05}; });
+  expectError(run(SIM_WORLD_EXE, common(floor) + " --clock lockstep"), floor, "/objects/0/pose",
+              "an object clear of the floor at the start (it is 20.0 mm into it;");
+  const fs::path robot = world([](json& j) { j["objects"][0]["pose"]["position"] = {-2.0, 0.4, 0.12}; });
+  expectError(run(SIM_WORLD_EXE, common(robot) + " --clock lockstep"), robot, "/objects/0/pose",
+              "an object clear of robot \"robot1\" at the start (it is ");
+  const fs::path bin = world([](json& j) {
+    j["objects"][0]["pose"]["position"] = {1.3, 0.8, 0.075};  // its bottom 5 mm into the 10 mm floor plate
+  });
+  expectError(run(SIM_WORLD_EXE, common(bin) + " --clock lockstep"), bin, "/objects/0/pose",
+              "an object clear of bin \"bin\" at the start (it is 5.0 mm into it;");
+  const fs::path two = world([](json& j) {
+    json second = j["objects"][0];
+    second["name"] = "bar2";
+    second["pose"]["position"][0] = -0.995;  // 15 mm into the first (both 20 mm wide)
+    j["objects"].push_back(second);
+  });
+  expectError(run(SIM_WORLD_EXE, common(two) + " --clock lockstep"), two, "/objects/1/pose",
+              "an object clear of object \"bar\" at the start (it is 15.0 mm into it;");
+  const fs::path on_robot = world([](json& j) { j["bins"][0]["pose"]["position"] = {2.0, -0.4, 0.0}; });
+  expectError(run(SIM_WORLD_EXE, common(on_robot) + " --clock lockstep"), on_robot, "/bins/0/pose",
+              "a bin clear of robot \"robot2\" at the start (its ");
+}
