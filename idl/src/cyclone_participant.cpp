@@ -1,6 +1,7 @@
 // Cyclone DDS backend (C API): participant, topics, writers and readers.
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -59,6 +60,36 @@ QosPtr makeQos(const Qos& q, bool writer) {
   return x;
 }
 
+// Cyclone's log messages while a sink is set (a sink gets them without the timestamp header the
+// default one writes first).
+class LogCapture {
+ public:
+  static void sink(void* self, const dds_log_data_t* d) {
+    auto* c = static_cast<LogCapture*>(self);
+    std::string text(d->message, d->size);
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    std::lock_guard lock(c->m_);
+    c->lines_.push_back(text + "\n");
+    if (text.rfind("config: ", 0) == 0) text.erase(0, 8);
+    if (!text.empty()) c->messages_.push_back(text);
+  }
+  // The messages, one after the other.
+  std::string reasons() {
+    std::lock_guard lock(m_);
+    std::string out;
+    for (const std::string& m : messages_) out += (out.empty() ? "" : "; ") + m;
+    return out;
+  }
+  void replay() {
+    std::lock_guard lock(m_);
+    for (const std::string& l : lines_) std::fwrite(l.data(), 1, l.size(), stderr);
+  }
+
+ private:
+  std::mutex m_;
+  std::vector<std::string> lines_, messages_;
+};
+
 // Cyclone takes one configuration per domain id and process: participants of the same
 // domain in one process share it.
 class DomainRegistry {
@@ -73,11 +104,20 @@ class DomainRegistry {
       ++it->second.refs;
       return;
     }
+    // What Cyclone logs while it reads the configuration (an unknown element, a parse error)
+    // goes into the error message instead of onto stderr ahead of it; on success it is written
+    // to stderr as Cyclone would have.
+    LogCapture capture;
+    dds_set_log_sink(&LogCapture::sink, &capture);
     const dds_entity_t handle = dds_create_domain(static_cast<dds_domainid_t>(domain), config.c_str());
-    if (handle < 0)
+    dds_set_log_sink(nullptr, nullptr);  // the default sink again (synchronous: no call after this)
+    if (handle < 0) {
+      const std::string why = capture.reasons();
       throw Error("cyclone: cannot create domain " + std::to_string(domain) + " with " +
                   (config.rfind("file://", 0) == 0 ? "config file " + config.substr(7) : "the shipped config") +
-                  ": " + retcode(handle));
+                  ": " + (why.empty() ? retcode(handle) : why));
+    }
+    capture.replay();
     domains_[domain] = Entry{handle, 1, config};
   }
 

@@ -4,12 +4,16 @@
 #include <netinet/in.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 
 #include <fastdds/dds/core/LoanableCollection.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutConsumer.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -93,6 +97,72 @@ fdds::DataReaderQos readerQos(const Qos& q) {
   return x;
 }
 
+// Fast DDS's log, with a window in which entries are kept instead of printed: while a profiles
+// file loads, so that the parser's reasons go into our one-line error. The first window replaces
+// Fast DDS's default stdout consumer by one that prints the same way outside windows; it is not
+// opened when FASTRTPS_DEFAULT_PROFILES_FILE is set, whose <log> section may have configured
+// consumers of its own. A <log> section in the loaded file still applies: its consumers come on
+// top, and with <use_default>FALSE</use_default> it removes this one (later errors then say
+// "see the Fast DDS log above").
+class LogWindow {
+ public:
+  // Opens the window; false when it is not used (the environment's profiles file).
+  static bool open() {
+    const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+    if (env && *env) return false;
+    static const bool installed = [] {
+      Log::ClearConsumers();
+      Log::RegisterConsumer(std::make_unique<Consumer>());
+      return true;
+    }();
+    (void)installed;
+    std::lock_guard lock(state().m);
+    state().keeping = true;
+    state().kept.clear();
+    return true;
+  }
+  // Closes it: the entries' messages since open(), without the generic ones that only repeat the
+  // file's name; with `print`, they are printed as Fast DDS would have.
+  static std::string close(const std::string& file, bool print) {
+    Log::Flush();  // every entry logged so far has reached the consumer
+    std::lock_guard lock(state().m);
+    state().keeping = false;
+    std::string out;
+    for (const Log::Entry& e : state().kept) {
+      if (print) state().stdout_consumer.Consume(e);
+      if (e.message == "Error parsing '" + file + "'" || e.message == "Problem loading XML file '" + file + "'") continue;
+      out += (out.empty() ? "" : "; ") + e.message;
+    }
+    state().kept.clear();
+    return out;
+  }
+
+ private:
+  using Log = eprosima::fastdds::dds::Log;
+  struct State {
+    std::mutex m;
+    bool keeping = false;
+    std::vector<Log::Entry> kept;
+    eprosima::fastdds::dds::StdoutConsumer stdout_consumer;
+  };
+  // Never destroyed: Fast DDS's logging thread may still hand entries to the consumer while the
+  // process's static objects are destroyed.
+  static State& state() {
+    static State* s = new State;
+    return *s;
+  }
+  class Consumer : public eprosima::fastdds::dds::LogConsumer {
+   public:
+    void Consume(const Log::Entry& entry) override {
+      std::lock_guard lock(state().m);
+      if (state().keeping)
+        state().kept.push_back(entry);
+      else
+        state().stdout_consumer.Consume(entry);
+    }
+  };
+};
+
 // The participant QoS from the XML: the shipped loopback profile (compiled in) or the user's
 // file. Profiles live in one process-wide registry, so load each source once.
 fdds::DomainParticipantQos participantQos(const std::string& config_file, const std::string& shipped_xml) {
@@ -110,8 +180,14 @@ fdds::DomainParticipantQos participantQos(const std::string& config_file, const 
                     ") does not load; see the Fast DDS log above");
       shipped_loaded = true;
     }
-  } else if (factory->load_XML_profiles_file(config_file) != ReturnCode::RETCODE_OK) {
-    throw Error("fast: cannot load the Fast DDS profiles file '" + config_file + "'; see the Fast DDS log above");
+  } else {
+    // What the XML parser logs goes into the error message instead of onto stdout around it.
+    const bool window = LogWindow::open();
+    const bool loaded = factory->load_XML_profiles_file(config_file) == ReturnCode::RETCODE_OK;
+    const std::string why = window ? LogWindow::close(config_file, loaded) : std::string();
+    if (!loaded)
+      throw Error("fast: cannot load the Fast DDS profiles file '" + config_file + "'" +
+                  (why.empty() ? std::string("; see the Fast DDS log above") : ": " + why));
   }
   fdds::DomainParticipantQos qos;
   if (factory->get_participant_qos_from_profile(kProfileName, qos) == ReturnCode::RETCODE_OK) return qos;

@@ -5,8 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <string>
+#include <tuple>
 
 #include "dds_test_support.hpp"
 #include "rhid/dds/introspection.hpp"
@@ -319,6 +323,30 @@ TEST(DdsProbeCli, HelpListAndClearErrors) {
   r = runProbe("sub JointState --dds-config /nonexistent.xml");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("/nonexistent.xml"), std::string::npos) << r.out;
+}
+
+// A configuration file the vendor refuses: one line, with the vendor's reason in it (before,
+// the vendors' own log lines came first, 1 on Cyclone, 3-5 on Fast DDS, and ours said "Error"
+// or "see the log above").
+TEST(DdsProbeCli, ABadDdsConfigIsOneLineWithTheVendorsReason) {
+  const std::string dir = ::testing::TempDir();
+  const std::string cyclone = dir + "rhid_bad_cyclone.xml", fast = dir + "rhid_bad_fast.xml";
+  std::ofstream(cyclone) << "<CycloneDDS><Domain><General><AllowMulticast>false</AllowMulticast></General>"
+                            "<Bogus/></Domain></CycloneDDS>\n";
+  std::ofstream(fast) << "<?xml version=\"1.0\"?><dds><profiles xmlns=\"http://www.eprosima.com/XMLSchemas/"
+                         "fastRTPS_Profiles\"><participant profile_name=\"p\" is_default_profile=\"true\"><rtps>"
+                         "<bogus/></rtps></participant></profiles></dds>\n";
+  const std::string domain = " --count 1 --timeout 0.2 --domain " + std::to_string(domains::kProbeCli);
+  for (const auto& [vendor, file, reason] :
+       {std::tuple{"cyclone", cyclone, "Bogus: unknown element"}, std::tuple{"fast", fast, "Name: bogus"}}) {
+    const ProbeRun r = runProbe(std::string("sub JointState --dds ") + vendor + " --dds-config " + file + domain);
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find(file), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(reason), std::string::npos) << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  }
+  std::remove(cyclone.c_str());
+  std::remove(fast.c_str());
 }
 
 TEST(DdsProbeCli, ASubscriberTimesOutWithStatusOne) {
