@@ -60,18 +60,29 @@ QosPtr makeQos(const Qos& q, bool writer) {
   return x;
 }
 
-// Cyclone's log messages while a sink is set (a sink gets them without the timestamp header the
-// default one writes first).
+// Cyclone's log messages while a sink is set: each one's text for the error message, and the
+// whole line (the timestamp header the default sink writes comes before the text in the buffer)
+// to print again. A fatal message is printed at once: Cyclone aborts after it. The sink is the
+// process's: a line another domain's thread logs meanwhile is collected too.
 class LogCapture {
  public:
-  static void sink(void* self, const dds_log_data_t* d) {
+  static void sink(void* self, const dds_log_data_t* d) noexcept {
     auto* c = static_cast<LogCapture*>(self);
-    std::string text(d->message, d->size);
-    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-    std::lock_guard lock(c->m_);
-    c->lines_.push_back(text + "\n");
-    if (text.rfind("config: ", 0) == 0) text.erase(0, 8);
-    if (!text.empty()) c->messages_.push_back(text);
+    if (d->priority & DDS_LC_FATAL) {
+      std::fwrite(d->message - d->hdrsize, 1, d->hdrsize + d->size, stderr);
+      std::fflush(stderr);
+    }
+    try {
+      std::string text(d->message, d->size);
+      while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+      std::lock_guard lock(c->m_);
+      c->lines_.emplace_back(d->message - d->hdrsize, d->hdrsize + d->size);
+      if (c->lines_.back().empty() || c->lines_.back().back() != '\n') c->lines_.back() += '\n';
+      if (text.rfind("config: ", 0) == 0) text.erase(0, 8);
+      if (!text.empty()) c->messages_.push_back(text);
+    } catch (...) {  // no memory: the line goes to stderr as it is
+      std::fwrite(d->message - d->hdrsize, 1, d->hdrsize + d->size, stderr);
+    }
   }
   // The messages, one after the other.
   std::string reasons() {
@@ -106,7 +117,7 @@ class DomainRegistry {
     }
     // What Cyclone logs while it reads the configuration (an unknown element, a parse error)
     // goes into the error message instead of onto stderr ahead of it; on success it is written
-    // to stderr as Cyclone would have.
+    // to stderr as Cyclone's default sink would have.
     LogCapture capture;
     dds_set_log_sink(&LogCapture::sink, &capture);
     const dds_entity_t handle = dds_create_domain(static_cast<dds_domainid_t>(domain), config.c_str());

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -99,18 +100,24 @@ fdds::DataReaderQos readerQos(const Qos& q) {
 
 // Fast DDS's log, with a window in which entries are kept instead of printed: while a profiles
 // file loads, so that the parser's reasons go into our one-line error. The first window replaces
-// Fast DDS's default stdout consumer by one that prints the same way outside windows; it is not
-// opened when FASTRTPS_DEFAULT_PROFILES_FILE is set, whose <log> section may have configured
-// consumers of its own. A <log> section in the loaded file still applies: its consumers come on
-// top, and with <use_default>FALSE</use_default> it removes this one (later errors then say
-// "see the Fast DDS log above").
+// Fast DDS's default consumer (stdout in Debian's build) by one that prints through a
+// StdoutConsumer outside windows. No window is opened when a profiles file Fast DDS loads by
+// itself exists (FASTRTPS_DEFAULT_PROFILES_FILE, or DEFAULT_FASTRTPS_PROFILES.xml in the working
+// directory unless SKIP_DEFAULT_XML_FILE=1): its <log> section may have set up consumers of its
+// own. A <log> section in the loaded file still applies: its consumers come on top, and with
+// <use_default>FALSE</use_default> it removes this one (later errors then say "see the Fast DDS
+// log above").
 class LogWindow {
  public:
-  // Opens the window; false when it is not used (the environment's profiles file).
-  static bool open() {
+  // Opens the window unless another profiles file is in charge of the log (see above).
+  LogWindow() {
     const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
-    if (env && *env) return false;
+    const char* skip = std::getenv("SKIP_DEFAULT_XML_FILE");
+    std::error_code ec;
+    if ((env && *env) || ((!skip || std::string(skip) != "1") && std::filesystem::exists("DEFAULT_FASTRTPS_PROFILES.xml", ec)))
+      return;
     static const bool installed = [] {
+      state();  // before the consumer can be called
       Log::ClearConsumers();
       Log::RegisterConsumer(std::make_unique<Consumer>());
       return true;
@@ -119,11 +126,20 @@ class LogWindow {
     std::lock_guard lock(state().m);
     state().keeping = true;
     state().kept.clear();
-    return true;
+    open_ = true;
   }
-  // Closes it: the entries' messages since open(), without the generic ones that only repeat the
-  // file's name; with `print`, they are printed as Fast DDS would have.
-  static std::string close(const std::string& file, bool print) {
+  ~LogWindow() {  // closed without close() (an exception): what was kept is printed, not lost
+    if (open_) close(std::string(), true);
+  }
+  LogWindow(const LogWindow&) = delete;
+  LogWindow& operator=(const LogWindow&) = delete;
+
+  // Closes it: the entries' messages since it opened, without the generic ones that only repeat
+  // the file's name ("" when no window was opened); with `print`, they are printed as Fast DDS
+  // would have.
+  std::string close(const std::string& file, bool print) {
+    if (!open_) return {};
+    open_ = false;
     Log::Flush();  // every entry logged so far has reached the consumer
     std::lock_guard lock(state().m);
     state().keeping = false;
@@ -161,6 +177,7 @@ class LogWindow {
         state().stdout_consumer.Consume(entry);
     }
   };
+  bool open_ = false;
 };
 
 // The participant QoS from the XML: the shipped loopback profile (compiled in) or the user's
@@ -182,9 +199,9 @@ fdds::DomainParticipantQos participantQos(const std::string& config_file, const 
     }
   } else {
     // What the XML parser logs goes into the error message instead of onto stdout around it.
-    const bool window = LogWindow::open();
+    LogWindow window;
     const bool loaded = factory->load_XML_profiles_file(config_file) == ReturnCode::RETCODE_OK;
-    const std::string why = window ? LogWindow::close(config_file, loaded) : std::string();
+    const std::string why = window.close(config_file, loaded);
     if (!loaded)
       throw Error("fast: cannot load the Fast DDS profiles file '" + config_file + "'" +
                   (why.empty() ? std::string("; see the Fast DDS log above") : ": " + why));

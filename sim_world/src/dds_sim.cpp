@@ -130,7 +130,7 @@ int runDdsSim(DdsSimOptions& opt) {
       const DistanceResult d = world.distanceFromObject(objects[i], kind, index, 0.01);
       if (!d.valid || d.distance >= -kObjectStartTolerance) return;
       char depth[64];
-      std::snprintf(depth, sizeof depth, "%.1f mm", -1e3 * d.distance);
+      std::snprintf(depth, sizeof depth, "%.2f mm", -1e3 * d.distance);
       const std::string into = kind == Kind::kRobot ? "its " + world.linkName(index, d.other_link) : "it";
       throw Error(wf.file + ": /objects/" + std::to_string(i) + "/pose: expected an object clear of " + what +
                   " at the start (it is " + depth + " into " + into + "; resting on a surface is fine)");

@@ -612,10 +612,19 @@ DistanceResult World::distanceFromObject(int object, BodyKind other, int index, 
       if (index == object) throw Error("sim world: distanceFromObject needs two different objects");
       return w.distance(a, w.object(index).pieces, max_distance, false);
     case BodyKind::kFloor: {
+      // The floor as the half-space z <= 0 (its box is finite, and an object far below it is
+      // still under the floor): the height of the object's lowest point.
       if (!w.floor) return {};
-      const std::vector<ConvexPiece> floor{
-          {static_cast<const btConvexShape*>(w.floor_shape.get()), w.floor.get(), btTransform::getIdentity(), -1}};
-      return w.distance(a, floor, max_distance, false);
+      const ConvexPiece& piece = a.front();
+      const btTransform t = piece.owner->getWorldTransform() * piece.local;
+      const btVector3 lowest = t(piece.shape->localGetSupportingVertex(t.getBasis().transpose() * btVector3(0, 0, -1)));
+      DistanceResult d;
+      d.distance = lowest.z();
+      if (!(d.distance <= max_distance)) return {};
+      d.valid = true;
+      d.point_on_robot = toEigen(lowest);
+      d.point_on_other = Vec3(lowest.x(), lowest.y(), 0.0);
+      return d;
     }
   }
   return {};

@@ -869,10 +869,14 @@ TEST_F(ConfigErrors, ObjectsAndBinsThatStartInsideAnotherBody) {
   // lower it starts inside the table.
   const fs::path table = world([](json& j) { j["objects"][0]["pose"]["position"][2] = 0.27; });
   expectError(run(SIM_WORLD_EXE, common(table) + " --clock lockstep"), table, "/objects/0/pose",
-              "an object clear of obstacle \"table\" at the start (it is 20.0 mm into it;");
+              "an object clear of obstacle \"table\" at the start (it is 20.00 mm into it;");
   const fs::path floor = world([](json& j) { j["objects"][0]["pose"]["position"] = {-1.5, 1.0, 0.05}; });
   expectError(run(SIM_WORLD_EXE, common(floor) + " --clock lockstep"), floor, "/objects/0/pose",
-              "an object clear of the floor at the start (it is 20.0 mm into it;");
+              "an object clear of the floor at the start (it is 20.00 mm into it;");
+  // Far under the floor, more than the 10 mm the other checks look within: still under it.
+  const fs::path deep = world([](json& j) { j["objects"][0]["pose"]["position"] = {-1.5, 1.0, -3.0}; });
+  expectError(run(SIM_WORLD_EXE, common(deep) + " --clock lockstep"), deep, "/objects/0/pose",
+              "an object clear of the floor at the start (it is 3070.00 mm into it;");
   const fs::path robot = world([](json& j) { j["objects"][0]["pose"]["position"] = {-2.0, 0.4, 0.12}; });
   expectError(run(SIM_WORLD_EXE, common(robot) + " --clock lockstep"), robot, "/objects/0/pose",
               "an object clear of robot \"robot1\" at the start (it is ");
@@ -880,7 +884,7 @@ TEST_F(ConfigErrors, ObjectsAndBinsThatStartInsideAnotherBody) {
     j["objects"][0]["pose"]["position"] = {1.3, 0.8, 0.075};  // its bottom 5 mm into the 10 mm floor plate
   });
   expectError(run(SIM_WORLD_EXE, common(bin) + " --clock lockstep"), bin, "/objects/0/pose",
-              "an object clear of bin \"bin\" at the start (it is 5.0 mm into it;");
+              "an object clear of bin \"bin\" at the start (it is 5.00 mm into it;");
   const fs::path two = world([](json& j) {
     json second = j["objects"][0];
     second["name"] = "bar2";
@@ -888,8 +892,16 @@ TEST_F(ConfigErrors, ObjectsAndBinsThatStartInsideAnotherBody) {
     j["objects"].push_back(second);
   });
   expectError(run(SIM_WORLD_EXE, common(two) + " --clock lockstep"), two, "/objects/1/pose",
-              "an object clear of object \"bar\" at the start (it is 15.0 mm into it;");
+              "an object clear of object \"bar\" at the start (it is 15.00 mm into it;");
   const fs::path on_robot = world([](json& j) { j["bins"][0]["pose"]["position"] = {2.0, -0.4, 0.0}; });
   expectError(run(SIM_WORLD_EXE, common(on_robot) + " --clock lockstep"), on_robot, "/bins/0/pose",
               "a bin clear of robot \"robot2\" at the start (its ");
+  // Within the 1 mm allowed for the rounding of a resting pose (0.5 mm into the table): loads.
+  // Last: it gets past the loaders and writes its result file.
+  const fs::path rounding = world([](json& j) {
+    j["objects"][0]["pose"]["position"][2] = 0.2895;
+    j["peer_timeout_s"] = 0.3;
+  });
+  const Outcome loads = run(SIM_WORLD_EXE, common(rounding) + " --clock lockstep");
+  EXPECT_EQ(loads.status, 3) << loads.out;  // its peers are missing
 }

@@ -25,9 +25,16 @@ double ulps(double a, double b) {
 
 struct Errors {
   double max_ulps = 0.0, max_abs = 0.0;
-  void add(double got, double want) {
+  double worst_x = 0.0;
+  void add(double x, double got, double want) {
     max_abs = std::max(max_abs, std::abs(got - want));
-    if (std::abs(want) > 1e-3) max_ulps = std::max(max_ulps, ulps(got, want));  // near a zero, ulps are of the remainder
+    if (std::abs(want) >= std::numeric_limits<double>::min() || got != want) {
+      const double u = ulps(got, want);
+      if (u > max_ulps) {
+        max_ulps = u;
+        worst_x = x;
+      }
+    }
   }
 };
 
@@ -35,12 +42,12 @@ void check(const VecN& x, Errors& es, Errors& ec) {
   VecN s, c;
   sinCos(x, s, c);
   for (int i = 0; i < kNv; ++i) {
-    es.add(s[i], std::sin(x[i]));
-    ec.add(c[i], std::cos(x[i]));
+    es.add(x[i], s[i], std::sin(x[i]));
+    ec.add(x[i], c[i], std::cos(x[i]));
   }
 }
 
-TEST(SinCos, WithinThreeUlpsOfTheCLibraryOverTheJointRange) {
+TEST(SinCos, WithinTwoUlpsOfTheCLibraryOverTheJointRange) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> joint(-7.0, 7.0);
   Errors es, ec;
@@ -51,15 +58,11 @@ TEST(SinCos, WithinThreeUlpsOfTheCLibraryOverTheJointRange) {
   }
   std::printf("|x| <= 7: sin %.2f ulp (abs %.3g), cos %.2f ulp (abs %.3g)\n", es.max_ulps, es.max_abs, ec.max_ulps,
               ec.max_abs);
-  // Measured when written: 2 ulp for sin (values just below 1, where 1 ulp of the binade above
-  // is 2 of theirs), 1 for cos; absolute 2.2e-16.
-  EXPECT_LE(es.max_ulps, 3.0);
-  EXPECT_LE(ec.max_ulps, 3.0);
-  EXPECT_LE(es.max_abs, 3.4e-16);
-  EXPECT_LE(ec.max_abs, 3.4e-16);
+  EXPECT_LE(es.max_ulps, 2.0) << "at x = " << es.worst_x;
+  EXPECT_LE(ec.max_ulps, 2.0) << "at x = " << ec.worst_x;
 }
 
-TEST(SinCos, WithinAFewUlpsUpToTheRangeLimit) {
+TEST(SinCos, WithinTwoUlpsUpToTheRangeLimitAndNextToTheZeros) {
   std::mt19937 rng(19);
   std::uniform_real_distribution<double> exponent(-8.0, std::log10(kSinCosMaxArgument));
   std::bernoulli_distribution negative(0.5);
@@ -69,18 +72,39 @@ TEST(SinCos, WithinAFewUlpsUpToTheRangeLimit) {
     for (int i = 0; i < kNv; ++i) x[i] = (negative(rng) ? -1.0 : 1.0) * std::pow(10.0, exponent(rng));
     check(x, es, ec);
   }
-  // Next to the multiples of pi/2, where the reduction cancels.
-  for (int j = -60000; j <= 60000; j += 7) {
+  // The zeros of sin and cos: the doubles at and next to j pi/2, for every j in the range, where
+  // the reduction cancels all but the last bits (a missing third part of pi/2 shows here as
+  // errors of ~1000 ulp).
+  const double limit_j = kSinCosMaxArgument / (M_PI / 2);
+  for (int j = -static_cast<int>(limit_j); j <= static_cast<int>(limit_j); ++j) {
+    const double at = j * (M_PI / 2);
     VecN x;
-    for (int i = 0; i < kNv; ++i) x[i] = j * (M_PI / 2) + (i - 4) * 1e-9 * (1 + std::abs(j) * 1e-6);
+    x << at, std::nextafter(at, 1e300), std::nextafter(at, -1e300), std::nextafter(std::nextafter(at, 1e300), 1e300),
+        at + 1e-9, at - 1e-9, at * (1 + 1e-15), at * (1 - 1e-15);
     check(x, es, ec);
   }
   std::printf("|x| <= %g: sin %.2f ulp (abs %.3g), cos %.2f ulp (abs %.3g)\n", kSinCosMaxArgument, es.max_ulps,
               es.max_abs, ec.max_ulps, ec.max_abs);
-  EXPECT_LE(es.max_ulps, 4.0);  // measured when written: 2 and 2, absolute 2.2e-16
-  EXPECT_LE(ec.max_ulps, 4.0);
-  EXPECT_LE(es.max_abs, 3.4e-16);
-  EXPECT_LE(ec.max_abs, 3.4e-16);
+  EXPECT_LE(es.max_ulps, 2.0) << "at x = " << es.worst_x;
+  EXPECT_LE(ec.max_ulps, 2.0) << "at x = " << ec.worst_x;
+}
+
+TEST(SinCos, SignedZerosAndAliasing) {
+  VecN x;
+  x << -0.0, 0.0, -1e-300, 1e-300, -M_PI, M_PI, -1e-8, 2.0;
+  VecN s, c;
+  sinCos(x, s, c);
+  for (int i = 0; i < kNv; ++i) {
+    EXPECT_EQ(std::signbit(s[i]), std::signbit(std::sin(x[i]))) << "sin(" << x[i] << ")";
+    if (std::abs(x[i]) <= 1e-8) {
+      EXPECT_EQ(s[i], std::sin(x[i])) << "sin(" << x[i] << ")";  // sin x = x in doubles
+    }
+    EXPECT_LE(ulps(s[i], std::sin(x[i])), 2.0) << "sin(" << x[i] << ")";
+  }
+  VecN y = x, cy;
+  sinCos(y, y, cy);  // the result over its argument
+  EXPECT_TRUE((y.array() == s.array()).all());
+  EXPECT_TRUE((cy.array() == c.array()).all());
 }
 
 TEST(SinCos, OutsideTheRangeAndNonFiniteAreTheCLibrarys) {

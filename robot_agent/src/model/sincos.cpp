@@ -41,11 +41,13 @@ void sinCosScalar(double x, double& s, double& c) {
   const double sv = n & 1 ? cos_r : sin_r, cv = n & 1 ? sin_r : cos_r;
   s = n & 2 ? -sv : sv;
   c = (n + 1) & 2 ? -cv : cv;
+  if (x == 0.0) s = x;  // sin(-0) = -0 (the polynomial gives +0)
 }
 
 }  // namespace
 
-void sinCosReference(const VecN& x, VecN& s, VecN& c) {
+void sinCosReference(const VecN& x_in, VecN& s, VecN& c) {
+  const VecN x = x_in;  // s or c may be x itself
   for (int i = 0; i < kNv; ++i) {
     if (inRange(x[i])) {
       sinCosScalar(x[i], s[i], c[i]);
@@ -87,11 +89,13 @@ inline void sinCos4(__m256d x, __m256d& s, __m256d& c) {
   const __m256d sv = _mm256_blendv_pd(sin_r, cos_r, swap), cv = _mm256_blendv_pd(cos_r, sin_r, swap);
   s = _mm256_xor_pd(sv, _mm256_castsi256_pd(sin_neg));
   c = _mm256_xor_pd(cv, _mm256_castsi256_pd(cos_neg));
+  s = _mm256_blendv_pd(s, x, _mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_EQ_OQ));  // sin(-0) = -0, as the reference
 }
 
 }  // namespace
 
-void sinCos(const VecN& x, VecN& s, VecN& c) {
+void sinCos(const VecN& x_in, VecN& s, VecN& c) {
+  const VecN x = x_in;  // s or c may be x itself
   const __m256d limit = _mm256_set1_pd(kSinCosMaxArgument);
   const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   int out_of_range = 0;

@@ -11,14 +11,24 @@
 
 namespace rhid {
 
+namespace {
+
+// A usable pivot: positive and finite, with a finite reciprocal (a subnormal pivot's overflows).
+inline bool usablePivot(double p, double ip) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  return p > 0.0 && p < kInf && ip < kInf;
+}
+
+}  // namespace
+
 bool inverseSpdReference(const MatN& A, MatN& Ainv) {
   MatN X = A;
   bool positive = true;
   for (int k = 0; k < kNv; ++k) {
     const VecN h = X.col(k);
     const double p = h[k];
-    positive = positive && p > 0.0;
     const double ip = 1.0 / p;
+    positive = positive && usablePivot(p, ip);
     for (int j = 0; j < kNv; ++j)
       for (int i = 0; i < kNv; ++i) {
         if (j == k)
@@ -33,7 +43,9 @@ bool inverseSpdReference(const MatN& A, MatN& Ainv) {
     Ainv.setConstant(std::numeric_limits<double>::quiet_NaN());
     return false;
   }
-  Ainv = -X;
+  // -X entry by entry: the scalar negation flips the sign bit, as the kernel does (a vectorized
+  // Eigen -X may compute 0 - x, which keeps +0 where the kernel gives -0).
+  for (int i = 0; i < kNv * kNv; ++i) Ainv.data()[i] = -X.data()[i];
   return true;
 }
 
@@ -72,8 +84,8 @@ template <int K, int... J>
 inline void sweep(__m256d (&lo)[kNv], __m256d (&hi)[kNv], bool& positive, std::integer_sequence<int, J...>) {
   const __m256d hl = lo[K], hh = hi[K];
   const __m256d pv = K < 4 ? broadcastLane<K & 3>(hl) : broadcastLane<K & 3>(hh);
-  positive = positive && _mm256_cvtsd_f64(pv) > 0.0;
   const __m256d ipv = _mm256_div_pd(_mm256_set1_pd(1.0), pv);
+  positive = positive && usablePivot(_mm256_cvtsd_f64(pv), _mm256_cvtsd_f64(ipv));
   (sweepColumn<K, J>(lo, hi, hl, hh, ipv), ...);
 }
 
@@ -96,7 +108,7 @@ bool inverseSpd(const MatN& A, MatN& Ainv) {
     Ainv.setConstant(std::numeric_limits<double>::quiet_NaN());
     return false;
   }
-  const __m256d sign = _mm256_set1_pd(-0.0);  // -X, as the reference's negation: flip the sign bit
+  const __m256d sign = _mm256_set1_pd(-0.0);  // -X: flip the sign bit, as the reference does
   for (int j = 0; j < kNv; ++j) {
     _mm256_storeu_pd(&Ainv(0, j), _mm256_xor_pd(lo[j], sign));
     _mm256_storeu_pd(&Ainv(4, j), _mm256_xor_pd(hi[j], sign));

@@ -7,8 +7,9 @@
 //   S and C (Moshier's Cephes coefficients for [-pi/4, pi/4]);
 //   the quadrant j mod 4 picks (+-sin r, +-cos r).
 // Accuracy (tests/model/test_sincos.cpp): within 2 units in the last place of the C library's
-// value (2.2e-16 absolute) for |x| <= kSinCosMaxArgument. Beyond that, and for NaN and
-// infinities, a coordinate goes through std::sin and std::cos.
+// value for |x| <= kSinCosMaxArgument, next to the zeros of sin and cos too (the doubles nearest
+// to j pi/2); signs of zeros as the C library's. Beyond that range, and for NaN and infinities,
+// a coordinate goes through std::sin and std::cos. s and c may be x itself.
 //
 // sinCos is the AVX2/FMA kernel when the build has them and sinCosReference otherwise; the two
 // perform the same floating-point operations and agree bit for bit. Neither allocates.

@@ -8,13 +8,17 @@
 // exactly symmetric, which the hierarchy relies on (it reads A^-1's rows as its columns).
 //
 // Pivot k is the k-th pivot of the Cholesky factorization (a Schur complement of A), so a
-// matrix that is not positive definite (a pivot <= 0 or NaN) is found on the way: the result
-// is then all NaN and the function returns false.
+// matrix that is not positive definite (a pivot <= 0 or NaN) is found on the way, and so is one
+// no double inverse represents (an infinite pivot, or a subnormal one whose reciprocal
+// overflows): the result is then all NaN and the function returns false.
 //
-// inverseSpd is the AVX2/FMA kernel when the build has them (the whole 8 x 8 matrix in 16
-// registers) and inverseSpdReference otherwise; the two perform the same floating-point
-// operations in the same order and agree bit for bit (tests/model/test_spd_inverse.cpp).
-// Neither allocates.
+// A is taken as exactly symmetric: only its columns are read as the sweep goes (the model's
+// CRBA writes each entry and its mirror as one value).
+//
+// inverseSpd is the AVX2/FMA kernel when the build has them (the matrix as 16 four-lane
+// vectors, column halves) and inverseSpdReference otherwise; the two perform the same
+// floating-point operations in the same order and agree bit for bit, signs of zeros included
+// (tests/model/test_spd_inverse.cpp). Neither allocates.
 
 #include "rhid/model/types.hpp"
 

@@ -213,7 +213,8 @@ class World {
   DistanceResult distanceBetweenRobots(int robot_a, int robot_b,
                                        double max_distance = std::numeric_limits<double>::infinity()) const;
   // The same from an object's shape to another body: a robot, an obstacle (a bin is one),
-  // another object, or the floor (index not used; invalid when the world has none). Here
+  // another object, or the floor (index not used; invalid when the world has none), taken as
+  // the half-space z <= 0: the distance is the height of the object's lowest point. Here
   // point_on_robot is the point on the object and robot_link is -1; other_link is the robot's
   // link when the other body is a robot.
   enum class BodyKind { kRobot, kObstacle, kObject, kFloor };
