@@ -21,6 +21,14 @@
         <Peer address="127.0.0.1"/>
       </Peers>
     </Discovery>
+    <Internal>
+      <!-- How long deleting a writer waits for readers to acknowledge its data (default 1 s, per
+           writer, one after the other). On this host live readers answer within milliseconds,
+           and the processes wait for the acknowledgments that matter (the final SimClock and
+           status) before they delete anything; a dead reader (a killed peer, until its lease
+           ends) held an agent's exit for 2 s. -->
+      <WriterLingerDuration>0.1 s</WriterLingerDuration>
+    </Internal>
     <SharedMemory>
       <Enable>false</Enable>
     </SharedMemory>

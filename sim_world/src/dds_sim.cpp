@@ -559,8 +559,10 @@ int runDdsSim(DdsSimOptions& opt) {
   }
   loop_allocations.end(static_cast<long>(world.stepCount()));
   truth.flush();
-  // The final SimClock ends the other processes: make sure it is delivered before leaving.
-  clock_writer.waitForAcknowledgments(2s);
+  // The final SimClock ends the other processes: make sure it is delivered before leaving. A
+  // run stopped by a signal wrote no final clock; waiting would only wait out a dead reader
+  // (a killed hub's, until its lease ends), as the launcher's teardown did for 2 s.
+  if (!stopped) clock_writer.waitForAcknowledgments(2s);
   const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
   const double sim_time = world.time();
   nlohmann::json result;

@@ -709,7 +709,9 @@ int main(int argc, char** argv) {
     }
     loop_allocations.end(computed);
     csv.flush();
-    status_writer.waitForAcknowledgments(1s);
+    // The last status reaches the hub and the peers; not when stopped by a signal (the others are
+    // being stopped too, and a killed hub's reader would hold the wait for its whole second).
+    if (!process::stopRequested()) status_writer.waitForAcknowledgments(1s);
     bool passed = task->passed();
     nlohmann::json result = task->result();
     result["robot"] = robot_id;
