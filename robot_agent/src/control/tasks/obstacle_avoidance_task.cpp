@@ -49,20 +49,15 @@ void ObstacleAvoidanceTask::compute(const TaskContext& ctx, ControlLaw law, Leve
     const Point& cp = points_[i];
     activation_[i] = 0.0;
     evasion_[i] = 0.0;
-    FrameTerms scratch;
-    const FrameTerms& frame = ctx.frameTerms(cp.frame, scratch);
-    const Mat6N& J6 = frame.J;
-    const Pose& P = frame.pose;
+    // The distances first, from the point's position alone; the frame's Jacobian and
+    // velocity terms only for a point with a pair inside the outer shell.
+    const Pose P = framePose(ctx.model, ctx.data, cp.frame);
     const Vec3 r = P.R * cp.offset;
-    const Vec6& jd6 = frame.jdot_qd;
-    const Vec6& v6 = frame.velocity;
-    const Vec3 omega = v6.tail<3>();
     const Vec3 c = P.p + r;
-    Mat3 rx;
-    rx << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-    const Mat3N Jc = J6.topRows<3>() - rx * J6.bottomRows<3>();  // point velocity = v_o + omega x r
-    const Vec3 jdqd_c = jd6.head<3>() + jd6.tail<3>().cross(r) + omega.cross(omega.cross(r));
-    const Vec3 vc = Jc * ctx.qd;
+    const int first = n;
+    // Each candidate's distance gradient and Hessian (not initialized: only the candidates' are set).
+    Eigen::Matrix<double, 3, kMaxObstacles> normals;
+    std::array<Mat3, kMaxObstacles> hessians;
     for (int k = 0; k < num_obstacles_; ++k) {
       const PointDistance pd = pointDistance(obstacles_[k], c);
       const double d = pd.distance - cp.radius;
@@ -71,16 +66,33 @@ void ObstacleAvoidanceTask::compute(const TaskContext& ctx, ControlLaw law, Leve
         stc_[i][k].reset();
         continue;
       }
+      normals.col(n - first) = pd.normal;
+      hessians[n - first] = pd.hessian;
       Candidate& cd = cand[n++];
-      const Vec3 w = vc - obstacles_[k].velocity;
       cd.d = d;
       cd.e = d - config_.d_M;  // (62)
-      cd.de = pd.normal.dot(w);
-      cd.row = pd.normal.transpose() * Jc;
-      cd.jdqd = pd.normal.dot(jdqd_c) + w.dot(pd.hessian * w);
       cd.f = smoothActivation((config_.d_M - d) / width);
       cd.point = static_cast<int>(i);
       cd.obstacle = k;
+    }
+    if (n == first) continue;
+    FrameTerms scratch;
+    const FrameTerms& frame = ctx.frameTerms(cp.frame, scratch);
+    const Mat6N& J6 = frame.J;
+    const Vec6& jd6 = frame.jdot_qd;
+    const Vec3 omega = frame.velocity.tail<3>();
+    Mat3 rx;
+    rx << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+    const Mat3N Jc = J6.topRows<3>() - rx * J6.bottomRows<3>();  // point velocity = v_o + omega x r
+    const Vec3 jdqd_c = jd6.head<3>() + jd6.tail<3>().cross(r) + omega.cross(omega.cross(r));
+    const Vec3 vc = Jc * ctx.qd;
+    for (int j = first; j < n; ++j) {
+      Candidate& cd = cand[j];
+      const Vec3 normal = normals.col(j - first);
+      const Vec3 w = vc - obstacles_[cd.obstacle].velocity;
+      cd.de = normal.dot(w);
+      cd.row = normal.transpose() * Jc;
+      cd.jdqd = normal.dot(jdqd_c) + w.dot(hessians[j - first] * w);
     }
   }
   // Keep the closest pairs if more are active than a level holds.
