@@ -129,7 +129,6 @@ bool Hierarchy::refuse(VecN& tau) {
   tau.setZero();
   for (int i = 0; i < kMaxLevels; ++i) {
     reports_[i] = LevelReport{};
-    qbar_[i].resize(0, kNv);
     tau_[i].setZero();
     ldlt_[i].input(0);
     ldlt_[i].factor(0.0);
@@ -143,7 +142,7 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
   tau.setZero();
   // One column per row of the level: J_i^T, Q_i^T = (J_i A^-1)^T, Qbar_i^T = (J_i S_{i-1})^T.
   using Columns = Eigen::Matrix<double, kNv, kMaxLevelRows>;
-  Columns Jt, Qt, Bt, Z;
+  Columns Jt, Qt, Z;
   std::array<int, kMaxLevelRows> row{}, unit{};
   std::array<double, kMaxLevelRows> sign{}, mu{}, qtau{}, u{};
   // For rows with a single entry +-1 (row u of A^-1 is Q): Q b and Q sum tau_k are entries of
@@ -183,6 +182,8 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
     }
     const LevelRows& L = levels[i];
     LevelReport& rep = reports_[i];
+    // Qbar_i^T, one column per row, formed where qbar() reads it (no copy for the introspection).
+    Columns& Bt = qbar_t_[i];
     rep = LevelReport{};
     tau_[i].setZero();
     const MatN& S = S_[i];
@@ -190,7 +191,6 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
     int m = 0;
     for (int k = 0; k < L.m; ++k)
       if (pass != Pass::kFree || !L.blend || L.f[k] >= 1.0) row[m++] = k;
-    qbar_[i].resize(m, kNv);
     TruncatedLdlt& ldlt = ldlt_[i];
     if (m == 0) {
       ldlt.input(0);
@@ -395,7 +395,6 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
         S_next.noalias() -= y * y.transpose();
       }
     }
-    if (pass != Pass::kFree || i < resume_level_) qbar_[i] = Bt.leftCols(m).transpose();
     tau_sum += tau_[i];
     rep.rows = m;
     rep.rank = rank;
@@ -409,7 +408,7 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
 
 LevelSharp Hierarchy::qbarSharp(int level) const {
   // Qbar^#A = A Qbar^T X = A (X Qbar)^T with X the (symmetric) generalized inverse.
-  Eigen::Matrix<double, Eigen::Dynamic, kNv, Eigen::RowMajor, kMaxLevelRows, kNv> Y = qbar_[level];
+  Eigen::Matrix<double, Eigen::Dynamic, kNv, Eigen::RowMajor, kMaxLevelRows, kNv> Y = qbar(level);
   ldlt_[level].solveInPlace(Y);
   return A_ * Y.transpose();
 }

@@ -172,7 +172,7 @@ class Hierarchy {
   const LevelReport& report(int level) const { return reports_[level]; }
   // Introspection for tests of (14)-(19), from the last solve: Qbar_i, Qbar_i^#A, the projector
   // N a level was solved in (I for the first level), tau_i. Qbar^#A and N are formed on demand.
-  const LevelJacobian& qbar(int level) const { return qbar_[level]; }
+  LevelJacobian qbar(int level) const { return qbar_t_[level].leftCols(reports_[level].rows).transpose(); }
   LevelSharp qbarSharp(int level) const;
   MatN nullspace(int level) const { return A_ * S_[level]; }
   const VecN& levelTorque(int level) const { return tau_[level]; }
@@ -212,7 +212,7 @@ class Hierarchy {
   double conflict_threshold_;
   IntermediateValue mode_;
   std::array<LevelReport, kMaxLevels> reports_{};
-  std::array<LevelJacobian, kMaxLevels> qbar_;
+  std::array<Eigen::Matrix<double, kNv, kMaxLevelRows>, kMaxLevels> qbar_t_;  // Qbar_i^T, its first rows() columns
   std::array<TruncatedLdlt, kMaxLevels> ldlt_;  // of Qbar_i A Qbar_i^T
   MatN A_ = MatN::Identity();
   std::array<MatN, kMaxLevels> S_;  // S_[i] = A^-1 N_{i-1}: what level i is solved in
