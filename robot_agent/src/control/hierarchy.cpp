@@ -387,12 +387,16 @@ bool Hierarchy::solveLevels(const MatN& A, const MatN& Ainv, const VecN& b, cons
       // (13) N_i = N_{i-1} - Qbar^#A Qbar, times A^-1: S_i = S_{i-1} - Qbar^T X Qbar.
       MatN& S_next = S_[i + 1];
       S_is_Ainv = S_is_Ainv && rank == 0;
-      S_next = S;
       // As y y^T with y = Z_k / sqrt(D_k): entry (i, j) and (j, i) are the same products, so S
-      // stays exactly symmetric (S_0 = A^-1 is).
+      // stays exactly symmetric (S_0 = A^-1 is). The first term is taken off on the way from S
+      // (one pass over the matrix instead of a copy and a pass).
+      if (rank == 0) S_next = S;
       for (int k = 0; k < rank; ++k) {
         const VecN y = Z.col(k) / std::sqrt(ldlt.d(k));
-        S_next.noalias() -= y * y.transpose();
+        if (k == 0)
+          for (int c = 0; c < kNv; ++c) S_next.col(c) = S.col(c) - y * y[c];
+        else
+          S_next.noalias() -= y * y.transpose();
       }
     }
     tau_sum += tau_[i];
