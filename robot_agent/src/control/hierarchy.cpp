@@ -23,9 +23,12 @@ namespace {
 // The smallest conflict threshold for which the basis grows from K's factor (see solveLevels).
 constexpr double kFactorBasisMinConflict = 1e-3;
 
+// The two kernels below are forced inline into factor(): g++ 12 keeps them as calls otherwise,
+// and inlined the step is ~2 % faster (10 interleaved bench_control runs, results bit-identical).
+//
 // Symmetric swap of rows and columns k < p of a lower triangle: the rows of L already formed
 // (columns < k), the two pivots, and the trailing entries of columns k and p.
-void swapLower(TruncatedLdlt::Storage& W, int m, int k, int p) {
+[[gnu::always_inline]] inline void swapLower(TruncatedLdlt::Storage& W, int m, int k, int p) {
   for (int j = 0; j < k; ++j) std::swap(W(k, j), W(p, j));
   std::swap(W(k, k), W(p, p));
   for (int i = k + 1; i < p; ++i) std::swap(W(i, k), W(p, i));
@@ -34,7 +37,7 @@ void swapLower(TruncatedLdlt::Storage& W, int m, int k, int p) {
 
 // One elimination step on pivot k: W_ij -= W_ik W_jk / d on the trailing lower triangle, then
 // column k of L = W_ik / d.
-void eliminate(TruncatedLdlt::Storage& W, int m, int k) {
+[[gnu::always_inline]] inline void eliminate(TruncatedLdlt::Storage& W, int m, int k) {
   const double inv_d = 1.0 / W(k, k);
   for (int j = k + 1; j < m; ++j) {
     const double l_j = W(j, k) * inv_d;
