@@ -23,6 +23,7 @@ add_library(rhid_control STATIC
   src/control/obstacle.cpp
   src/control/hierarchy.cpp
   src/control/rhid_controller.cpp
+  src/control/disturbance_observer.cpp
   src/control/tasks/position_task.cpp
   src/control/tasks/orientation_task.cpp
   src/control/tasks/joint_limit_task.cpp

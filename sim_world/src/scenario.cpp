@@ -238,6 +238,26 @@ Scenario loadScenario(const std::filesystem::path& file) {
   return s;
 }
 
+void setDisturbanceObserver(Scenario& s, double gain) {
+  DisturbanceObserverConfig& target =
+      s.controller.type == "hqp" ? s.controller.hqp.disturbance_observer : s.controller.rhid.disturbance_observer;
+  const double dt = s.controller.type == "hqp" ? s.controller.hqp.dt : s.controller.rhid.dt;
+  const double max_gain = DisturbanceObserver::kMaxGainTimesDt / dt;
+  if (!(gain > 0.0 && gain <= max_gain)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "--disturbance-observer: expected a bandwidth in 1/s, > 0 and at most %g, got %g",
+                  max_gain, gain);
+    throw Error(buf);
+  }
+  if (target.gain > 0.0) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", target.gain);
+    throw Error("--disturbance-observer: " + s.file + ": /controller/disturbance_observer is set already (" + buf +
+                " 1/s); give one of the two");
+  }
+  target.gain = gain;
+}
+
 namespace {
 
 // Telemetry, one row per control step, written through a FILE buffer.
@@ -256,6 +276,7 @@ class Telemetry {
     const char* q[kNv] = {"x", "y", "yaw", "1", "2", "3", "4", "5"};
     for (int i = 0; i < kNv; ++i) std::fprintf(f_, ",q_%s", q[i]);
     for (int i = 0; i < kNv; ++i) std::fprintf(f_, ",qd_%s", q[i]);
+    for (int i = 0; i < kNv; ++i) std::fprintf(f_, ",dob_%s", q[i]);
     std::fprintf(f_, ",min_obstacle_distance,min_obstacle_distance_model,position_error,orientation_error,saturated,"
                      "lost_rank_sum,ok\n");
   }
@@ -273,6 +294,7 @@ class Telemetry {
     for (int k = 0; k < kNumActuators; ++k) std::fprintf(f_, ",%.5g", tau[k]);
     for (int i = 0; i < kNv; ++i) std::fprintf(f_, ",%.6g", q[i]);
     for (int i = 0; i < kNv; ++i) std::fprintf(f_, ",%.5g", qd[i]);
+    for (int i = 0; i < kNv; ++i) std::fprintf(f_, ",%.5g", o.disturbance[i]);
     int lost = 0;
     for (int i = 0; i < o.num_levels; ++i) lost += o.levels[i].lost_rank;
     std::fprintf(f_, ",%.5g,%.5g,%.6g,%.6g,%d,%d,%d\n", std::isfinite(min_dist) ? min_dist : -1.0,
@@ -294,7 +316,9 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
   const auto wall_start = std::chrono::steady_clock::now();
   ScenarioResult r;
   r.scenario = s.name;
-  r.controller = s.controller.type;
+  r.observer_gain = s.controller.type == "hqp" ? s.controller.hqp.disturbance_observer.gain
+                                               : s.controller.rhid.disturbance_observer.gain;
+  r.controller = s.controller.type + (r.observer_gain > 0.0 ? "+observer" : "");
   r.t_f = s.goal.t_f;
   r.duration = s.duration;
 
@@ -432,6 +456,7 @@ ScenarioResult runScenario(const Scenario& s, const std::filesystem::path& out_d
   j["scenario"] = r.scenario;
   j["scenario_file"] = s.file;
   j["controller"] = r.controller;
+  j["disturbance_observer_gain"] = r.observer_gain > 0.0 ? nlohmann::json(r.observer_gain) : nlohmann::json(nullptr);
   j["t_f"] = r.t_f;
   j["duration"] = r.duration;
   j["initial_distance_m"] = r.initial_distance_m;

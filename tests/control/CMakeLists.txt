@@ -3,3 +3,4 @@ rhid_add_gtest(test_super_twisting LABEL "control" SOURCES test_super_twisting.c
 rhid_add_gtest(test_tasks LABEL "control;verification" SOURCES test_tasks.cpp LIBS rhid_control)
 rhid_add_gtest(test_hierarchy LABEL "control;verification" SOURCES test_hierarchy.cpp LIBS rhid_control)
 rhid_add_gtest(test_controller LABEL "control" SOURCES test_controller.cpp LIBS rhid_control)
+rhid_add_gtest(test_disturbance_observer LABEL "control" SOURCES test_disturbance_observer.cpp LIBS rhid_control)

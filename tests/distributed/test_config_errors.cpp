@@ -253,6 +253,29 @@ TEST_F(ConfigErrors, ScenarioGoalAboveTheReach) {
               "/goal/position", "unreachable height z = 0.950 m (the end effector reaches -0.087 to 0.727 m)");
 }
 
+TEST_F(ConfigErrors, ScenarioDisturbanceObserverGainAndFields) {
+  const std::string out = " --out " + (dir_ / "out").string();
+  fs::path f = scenario("exp1_a", [](json& sc) { sc["controller"]["disturbance_observer"] = {{"gain", 500}}; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + out), f, "/controller/disturbance_observer/gain",
+              "a bandwidth in 1/s, > 0 and at most 200");
+  f = scenario("exp1_a", [](json& sc) { sc["controller"]["disturbance_observer"] = {{"gain", 20}, {"cutoff", 3}}; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + out), f, "/controller/disturbance_observer/cutoff",
+              "unknown field");
+  // The option and the field together: one of them would be ignored.
+  f = scenario("exp1_a", [](json& sc) { sc["controller"]["disturbance_observer"] = {{"gain", 20}}; });
+  expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + " --disturbance-observer 50" + out), f,
+              "/controller/disturbance_observer", "is set already (20 1/s); give one of the two");
+  // The option out of its range names itself.
+  f = scenario("exp1_a", [](json&) {});
+  for (const char* bad : {"0", "-5", "201"}) {
+    const Outcome o = run(SIM_WORLD_EXE, "--scenario " + f.string() + " --disturbance-observer " + bad + out);
+    EXPECT_EQ(o.status, 2) << o.out;
+    EXPECT_NE(o.out.find("--disturbance-observer: expected a bandwidth in 1/s, > 0 and at most 200, got " +
+                         std::string(bad)), std::string::npos) << o.out;
+    EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
+  }
+}
+
 TEST_F(ConfigErrors, AgentTaskGoalAboveTheReach) {
   const fs::path f = agent([](json& a) {
     a.erase("mission");

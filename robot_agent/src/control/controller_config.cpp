@@ -31,6 +31,19 @@ TaskGains readGains(JsonObject& o, const std::string& type) {
   return g;
 }
 
+// "disturbance_observer": {"gain": K} (1/s), any controller type; absent: off.
+DisturbanceObserverConfig readObserver(JsonObject& json, double dt) {
+  DisturbanceObserverConfig c;
+  if (!json.has("disturbance_observer")) return c;
+  JsonObject o = json.object("disturbance_observer");
+  const double max_gain = DisturbanceObserver::kMaxGainTimesDt / dt;
+  c.gain = o.positiveAtMost("gain", max_gain,
+                            "a bandwidth in 1/s, > 0 and at most " + std::to_string(static_cast<int>(max_gain)) +
+                                " (a time constant of at least 5 control periods)");
+  o.finish();
+  return c;
+}
+
 }  // namespace
 
 void requireEndEffectorFrames(const ControllerConfig& config, const JsonObject& json, const std::string& why) {
@@ -106,6 +119,7 @@ ControllerConfig readControllerConfig(JsonObject& json) {
       h.posture_kd = p.gainOrZero("kd");
       p.finish();
     }
+    h.disturbance_observer = readObserver(json, h.dt);
     json.finish();
     return cfg;
   }
@@ -181,6 +195,7 @@ ControllerConfig readControllerConfig(JsonObject& json) {
     p.finish();
   }
   if (json.has("hqp")) json.fail("hqp", "no \"hqp\" block unless \"type\" is \"hqp\"");
+  r.disturbance_observer = readObserver(json, r.dt);
   json.finish();
   return cfg;
 }

@@ -65,7 +65,8 @@ struct HqpController::Solver {
 
 HqpController::HqpController(const Model& model, const HqpControllerConfig& config)
     : model_(model), config_(config), data_(model), solver_(std::make_unique<Solver>()),
-      effort_limits_(actuatorEffortLimits(model)) {
+      effort_limits_(actuatorEffortLimits(model)),
+      observer_(config.disturbance_observer, config.dt) {
   model.frameIndex(config.frame);
   if (!(config.joint_limit_horizon > 0.0) || !(config.joint_limit_buffer > 0.0) || !(config.regularization > 0.0))
     throw Error("hqp controller: joint_limit_horizon, joint_limit_buffer and regularization must be > 0");
@@ -87,6 +88,8 @@ const ControlOutput& HqpController::step(double t, const VecN& q, const VecN& qd
     out_.ok = false;
     out_.tau.setZero();
     out_.tau_a.setZero();
+    observer_.reset();
+    out_.disturbance.setZero();
     return out_;
   }
   computeAllTerms(model_, data_, q, qd);
@@ -225,8 +228,10 @@ const ControlOutput& HqpController::step(double t, const VecN& q, const VecN& qd
     ++failed_solves_;
     out_.ok = false;
     out_.tau = data_.g - data_.A * (config_.posture_kd * qd);
+    observer_.reset();
   } else {
     out_.tau = x.tail(kNv);
+    if (observer_.enabled()) out_.tau -= observer_.update(data_.A, data_.b, qd);
   }
   out_.goal_active = goal_active_;
   out_.t_goal = goal_active_ ? t - t0_ : 0.0;
@@ -243,6 +248,8 @@ const ControlOutput& HqpController::step(double t, const VecN& q, const VecN& qd
     }
     out_.tau_a[k] = v;
   }
+  out_.disturbance = observer_.estimate();
+  if (observer_.enabled()) observer_.applied(generalizedTorque(model_.base, q[2], out_.tau_a));
   for (int j = 0; j < kNumArmDof; ++j) {
     const int i = kNumBaseDof + j;
     const JointLimits& l = model_.limits[i];

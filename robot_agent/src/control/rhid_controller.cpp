@@ -37,6 +37,7 @@ RhidController::RhidController(const Model& model, const RhidControllerConfig& c
       joint_limits_(model, config.joint_limits),
       obstacles_(model, config.obstacles),
       posture_(config.posture),
+      observer_(config.disturbance_observer, config.dt),
       effort_limits_(actuatorEffortLimits(model)) {
   setTaskStack(config.hierarchy.data(), static_cast<int>(config.hierarchy.size()));
   if (!(config.dt > 0.0)) throw Error("controller: dt must be > 0");
@@ -89,6 +90,7 @@ void RhidController::safeTorque(const VecN& q, const VecN& qd) {
   }
   out_.tau = last_safe_tau_;
   out_.ok = false;
+  observer_.reset();
 }
 
 const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& qd, const Pose* measured_ee) {
@@ -140,6 +142,7 @@ const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& q
       last_good_q_ = q;
       last_good_qd_ = qd;
       have_last_good_ = true;
+      if (observer_.enabled()) out_.tau -= observer_.update(data_.A, data_.b, qd);
     }
     out_.num_levels = count;
     for (int i = 0; i < count; ++i) {
@@ -182,6 +185,8 @@ const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& q
     }
     out_.tau_a[k] = v;
   }
+  out_.disturbance = observer_.estimate();
+  if (observer_.enabled()) observer_.applied(generalizedTorque(model_.base, yaw, out_.tau_a));
   return out_;
 }
 

@@ -34,6 +34,7 @@ struct ControlOutput {
   VecN tau = VecN::Zero();      // generalized torque (35)
   VecA tau_a = VecA::Zero();    // actuator torques after saturation (79)
   VecA tau_a_raw = VecA::Zero();
+  VecN disturbance = VecN::Zero();  // the disturbance observer's estimate, subtracted from tau (0 when off)
   int saturated = 0;            // actuators at their limit this step
   bool ok = true;               // false: non-finite input or result, a safe torque was sent
   bool goal_active = false;

@@ -15,7 +15,8 @@
 //                        {"name": "ee", "frame": "end_effector", "offset": [0, 0, 0], "radius": 0.05,
 //                         "k1": 5, "k2": 0.5, "k3": 15}]},
 //     "posture":      {"kp": 4, "kd": 8},
-//     "hqp":          {"joint_limit_horizon": 0.2, "regularization": 1e-4}      (hqp only)
+//     "hqp":          {"joint_limit_horizon": 0.2, "regularization": 1e-4},     (hqp only)
+//     "disturbance_observer": {"gain": 20}    (any type; absent: off, the law alone)
 //   }
 
 #include <memory>

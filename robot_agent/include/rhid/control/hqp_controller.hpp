@@ -14,6 +14,7 @@
 #include <memory>
 
 #include "rhid/control/controller.hpp"
+#include "rhid/control/disturbance_observer.hpp"
 #include "rhid/model/data.hpp"
 
 namespace rhid {
@@ -27,6 +28,7 @@ struct HqpControllerConfig {
   double regularization = 1e-4;                         // weight of ||qdd + kd_post qd||^2 and ||tau||^2 / scale
   double posture_kd = 8.0;
   double dt = 0.001;
+  DisturbanceObserverConfig disturbance_observer;  // off by default
 };
 
 class HqpController final : public Controller {
@@ -56,6 +58,7 @@ class HqpController final : public Controller {
   Quat target_R_ = Quat::Identity();
   ControlOutput out_;
   VecA effort_limits_;
+  DisturbanceObserver observer_;
   double last_slack_ = 0.0;
   int failed_solves_ = 0;
 };

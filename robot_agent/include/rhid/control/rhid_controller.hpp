@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "rhid/control/controller.hpp"
+#include "rhid/control/disturbance_observer.hpp"
 #include "rhid/control/hierarchy.hpp"
 #include "rhid/control/tasks/joint_limit_task.hpp"
 #include "rhid/control/tasks/obstacle_avoidance_task.hpp"
@@ -37,6 +38,7 @@ struct RhidControllerConfig {
   JointLimitTaskConfig joint_limits;
   ObstacleAvoidanceTaskConfig obstacles;
   PostureTaskConfig posture;
+  DisturbanceObserverConfig disturbance_observer;  // off by default: the paper's law exactly
 };
 
 class RhidController final : public Controller {
@@ -76,6 +78,7 @@ class RhidController final : public Controller {
   JointLimitTask joint_limits_;
   ObstacleAvoidanceTask obstacles_;
   PostureTask posture_;
+  DisturbanceObserver observer_;
   VecA effort_limits_;
   std::optional<EndEffectorGoal> pending_goal_;
   EndEffectorGoal goal_;

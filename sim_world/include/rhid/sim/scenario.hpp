@@ -68,6 +68,11 @@ struct Scenario {
 // file and the field.
 Scenario loadScenario(const std::filesystem::path& file);
 
+// Runs the scenario's controller with the joint disturbance observer at gain (1/s): the
+// --disturbance-observer option. Throws rhid::Error when the gain is out of range or the
+// scenario's controller sets an observer itself (one of the two would be ignored).
+void setDisturbanceObserver(Scenario& s, double gain);
+
 // One obstacle object of a scenario or world file: {"name", "shape": "box"|"cylinder",
 // "center", "half_extents" | "radius" + "half_height", "yaw"?, "path"?: [{"t", "position"}]}.
 ScenarioObstacle readObstacle(JsonObject& o);
@@ -81,7 +86,8 @@ struct ScenarioCheck {
 };
 
 struct ScenarioResult {
-  std::string scenario, controller;
+  std::string scenario, controller;  // controller: its type, "+observer" when the disturbance observer is on
+  double observer_gain = 0;          // the disturbance observer's gain, 1/s (0: off)
   double t_f = 0, duration = 0, initial_distance_m = 0;
   double final_position_error_m = 0, final_orientation_error = 0;
   double end_position_error_m = 0, end_orientation_error = 0;

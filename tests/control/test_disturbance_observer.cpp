@@ -1,0 +1,171 @@
+// The joint disturbance observer: it follows a disturbance the model does not know at its
+// bandwidth; with it on, a controller sends exactly its law's torque minus the estimate; a
+// non-finite state resets it; a step allocates nothing.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "counting_allocator.hpp"
+#include "model_plant.hpp"
+#include "random_state.hpp"
+#include "rhid/common/error.hpp"
+#include "rhid/control/disturbance_observer.hpp"
+#include "rhid/control/hqp_controller.hpp"
+#include "rhid/control/rhid_controller.hpp"
+#include "rhid/model/algorithms.hpp"
+#include "rhid/model/base_kinematics.hpp"
+
+using namespace rhid;
+
+namespace {
+
+VecN startPose() {
+  VecN q;
+  q << 0.1, -0.2, 0.3, 2.95, 1.1, -2.3, 1.9, 2.9;
+  return q;
+}
+
+RhidControllerConfig paperGains(double observer_gain) {
+  RhidControllerConfig c;
+  c.position.gains.stc = {8, 4, 30};
+  c.orientation.gains.stc = {8, 4, 35};
+  c.joint_limits.gains.stc = {1, 0.1, 25};
+  c.disturbance_observer.gain = observer_gain;
+  return c;
+}
+
+EndEffectorGoal someGoal() {
+  EndEffectorGoal goal;
+  goal.p = Vec3(0.8, 0.4, 0.45);
+  goal.R = Quat(Eigen::AngleAxisd(0.5, Vec3::UnitZ()));
+  goal.t_f = 2.0;
+  return goal;
+}
+
+// The nominal model as the plant, plus a constant generalized torque d the observer is not
+// told of. The plant is held by b(q, qd) - A(q) kv qd - d^ (inverse dynamics of a damped stop);
+// d^ must follow d as a first-order lag of bandwidth K (with the one-step delay of a discrete
+// residual), after which the plant stops as if there were no d.
+TEST(DisturbanceObserver, FollowsAConstantDisturbanceAtItsBandwidth) {
+  const Model model = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
+  const double dt = 1e-3, K = 20.0, kv = 5.0;
+  DisturbanceObserver obs({K}, dt);
+  test::ModelPlant plant(model, startPose(), dt);
+  Data data(model);
+  VecN d;
+  d << 3.0, -2.0, 0.5, 0.3, -0.4, 0.2, 0.05, 0.01;  // N, N, N m, then N m at the arm joints
+  const int at_tau = static_cast<int>(std::lround(1.0 / K / dt));  // one time constant
+  const int settled = 10 * at_tau;
+  for (int k = 0; k <= settled; ++k) {
+    computeAllTerms(model, data, plant.q(), plant.qd());
+    const VecN& est = obs.update(data.A, data.b, plant.qd());
+    if (k == at_tau) {
+      // d (1 - (1 - K dt)^(k - 1)): 0.63 of the way after one time constant, to 1 %.
+      const double expected = 1.0 - std::pow(1.0 - K * dt, at_tau - 1);
+      for (int i = 0; i < kNv; ++i) EXPECT_NEAR(est[i] / d[i], expected, 0.01) << "coordinate " << i;
+    }
+    const VecN tau = data.b - data.A * (kv * plant.qd()) - est;
+    obs.applied(tau);
+    plant.step(distributeTorque(model.base, plant.q()[2], tau + d));
+  }
+  const VecN& est = obs.estimate();
+  // To 0.5 %: the residual takes A and b at the end of each period, the plant integrates across it.
+  for (int i = 0; i < kNv; ++i) EXPECT_NEAR(est[i], d[i], 5e-3 * std::abs(d[i])) << "coordinate " << i;
+  // Compensated, the damped stop is the nominal one: the speed the transient left decays at kv.
+  const double speed = plant.qd().cwiseAbs().maxCoeff();
+  for (int k = 0; k < 1000; ++k) {
+    computeAllTerms(model, data, plant.q(), plant.qd());
+    const VecN tau = data.b - data.A * (kv * plant.qd()) - obs.update(data.A, data.b, plant.qd());
+    obs.applied(tau);
+    plant.step(distributeTorque(model.base, plant.q()[2], tau + d));
+  }
+  // (Uncompensated, d would hold the arm joints at A^-1 d / kv, several rad/s.)
+  EXPECT_LT(plant.qd().cwiseAbs().maxCoeff(), 1.5 * std::exp(-kv * 1.0) * speed);
+}
+
+TEST(DisturbanceObserver, RejectsGainsOutsideItsRange) {
+  EXPECT_NO_THROW(DisturbanceObserver({0.0}, 1e-3));
+  EXPECT_NO_THROW(DisturbanceObserver({200.0}, 1e-3));
+  EXPECT_THROW(DisturbanceObserver({-1.0}, 1e-3), Error);
+  EXPECT_THROW(DisturbanceObserver({200.5}, 1e-3), Error);
+  EXPECT_THROW(DisturbanceObserver({std::nan("")}, 1e-3), Error);
+  EXPECT_THROW(DisturbanceObserver({20.0}, 0.0), Error);
+}
+
+// With the observer on, the torque is the law's torque minus the estimate, to rounding: the
+// observer changes nothing inside the law. Both controllers see the same states (those of a
+// plant with the true parameters driven by the one without the observer).
+template <typename Make>
+void expectLawMinusEstimate(const Make& make) {
+  const Model nominal = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
+  const Model truth = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "true");
+  auto off = make(nominal, 0.0);
+  auto on = make(nominal, 20.0);
+  for (Controller* c : {off.get(), on.get()}) {
+    c->setPostureReference(startPose());
+    c->setGoal(someGoal());
+  }
+  test::ModelPlant plant(truth, startPose());
+  double largest = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    const ControlOutput& a = off->step(k * 1e-3, plant.q(), plant.qd(), nullptr);
+    const ControlOutput& b = on->step(k * 1e-3, plant.q(), plant.qd(), nullptr);
+    ASSERT_TRUE(a.ok && b.ok);
+    EXPECT_TRUE(a.disturbance.isZero(0.0));
+    const double scale = 1.0 + a.tau.cwiseAbs().maxCoeff();
+    EXPECT_LT((b.tau - (a.tau - b.disturbance)).cwiseAbs().maxCoeff(), 1e-12 * scale) << "step " << k;
+    largest = std::max(largest, b.disturbance.cwiseAbs().maxCoeff());
+    plant.step(a.tau_a);
+  }
+  EXPECT_GT(largest, 1e-3) << "the true plant differs from the model: the estimate must not stay 0";
+}
+
+TEST(DisturbanceObserver, RhidSendsItsLawMinusTheEstimate) {
+  expectLawMinusEstimate([](const Model& m, double gain) { return std::make_unique<RhidController>(m, paperGains(gain)); });
+}
+
+TEST(DisturbanceObserver, HqpSendsItsLawMinusTheEstimate) {
+  expectLawMinusEstimate([](const Model& m, double gain) {
+    HqpControllerConfig c;
+    c.disturbance_observer.gain = gain;
+    return std::make_unique<HqpController>(m, c);
+  });
+}
+
+TEST(DisturbanceObserver, ANonFiniteStateResetsTheEstimate) {
+  const Model nominal = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
+  const Model truth = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "true");
+  RhidController ctl(nominal, paperGains(20.0));
+  ctl.setPostureReference(startPose());
+  ctl.setGoal(someGoal());
+  test::ModelPlant plant(truth, startPose());
+  for (int k = 0; k < 100; ++k) plant.step(ctl.step(k * 1e-3, plant.q(), plant.qd(), nullptr).tau_a);
+  ASSERT_GT(ctl.step(0.1, plant.q(), plant.qd(), nullptr).disturbance.cwiseAbs().maxCoeff(), 1e-3);
+  VecN bad = plant.qd();
+  bad[4] = std::nan("");
+  const ControlOutput& o = ctl.step(0.101, plant.q(), bad, nullptr);
+  EXPECT_FALSE(o.ok);
+  EXPECT_TRUE(o.tau_a.allFinite());
+  EXPECT_TRUE(o.disturbance.isZero(0.0));
+  // The next good step has no last period to explain: the estimate starts again from 0.
+  const ControlOutput& o2 = ctl.step(0.102, plant.q(), plant.qd(), nullptr);
+  EXPECT_TRUE(o2.ok);
+  EXPECT_TRUE(o2.disturbance.isZero(0.0));
+  const ControlOutput& o3 = ctl.step(0.103, plant.q(), plant.qd(), nullptr);
+  EXPECT_TRUE(o3.disturbance.allFinite());
+}
+
+TEST(DisturbanceObserver, AStepAllocatesNothing) {
+  const Model model = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
+  RhidController ctl(model, paperGains(20.0));
+  ctl.setPostureReference(startPose());
+  ctl.setGoal(someGoal());
+  ctl.step(0.0, startPose(), VecN::Zero(), nullptr);
+  const long before = test::allocationCount();
+  for (int k = 1; k < 200; ++k) ctl.step(k * 1e-3, startPose(), VecN::Constant(0.01), nullptr);
+  EXPECT_EQ(test::allocationCount() - before, 0);
+  EXPECT_GT(ctl.step(0.2, startPose(), VecN::Zero(), nullptr).disturbance.cwiseAbs().maxCoeff(), 0.0);
+}
+
+}  // namespace
