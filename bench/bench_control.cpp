@@ -7,7 +7,8 @@
 // recorded inputs (A, A^-1, b and the levels' rows of every step), each step solved 5 times in
 // a row and the fastest kept (warm caches, as in the loop), with the conflict test on and off.
 // Besides the default RHID step: the same without the conflict test, and with the paper's
-// intermediate value (61)/(69) for partly active rows (rhid-paper-iv: one solve a step).
+// intermediate value (61)/(69) for partly active rows (rhid-paper-iv: one solve a step), and
+// with the joint disturbance observer at 20 1/s (rhid+observer).
 //   build/bench/bench_control [steps]
 
 #include <algorithm>
@@ -129,6 +130,9 @@ int main(int argc, char** argv) {
   // instead of two (the default, "full", solves again without those rows; hierarchy.hpp).
   ControllerConfig rhid_paper = rhid;
   rhid_paper.rhid.intermediate_value = IntermediateValue::kPaper;
+  // The paper's law with the joint disturbance observer (20 1/s, as the observer scenarios).
+  ControllerConfig rhid_observer = rhid;
+  rhid_observer.rhid.disturbance_observer.gain = 20.0;
   ControllerConfig pd = rhid;
   pd.type = "pd";
   pd.rhid.law = ControlLaw::kPd;
@@ -144,6 +148,7 @@ int main(int argc, char** argv) {
   std::printf("%-16s %12s %12s %18s %8s\n", "law", "median (us)", "p99 (us)", "allocations/step", "levels");
   for (auto [name, cfg, n] : {std::tuple{"rhid", &rhid, steps}, std::tuple{"rhid-no-conflict", &rhid_no_conflict, steps},
                               std::tuple{"rhid-paper-iv", &rhid_paper, steps},
+                              std::tuple{"rhid+observer", &rhid_observer, steps},
                               std::tuple{"pd", &pd, steps},
                               std::tuple{"hqp", &hqp, std::max(200, steps / 20)}}) {
     const Figures f = run(nominal, truth, *cfg, n);

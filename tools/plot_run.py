@@ -43,6 +43,8 @@ def plot(run):
     t = c["t"]
     t_f = res.get("t_f")
     name = res.get("scenario", os.path.basename(os.path.normpath(run)))
+    if res.get("disturbance_observer_gain"):
+        name += f" with the disturbance observer ({res['disturbance_observer_gain']:g} 1/s)"
     out = os.path.join(run, "figures")
     os.makedirs(out, exist_ok=True)
     written = []
