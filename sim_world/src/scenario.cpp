@@ -243,10 +243,10 @@ void setDisturbanceObserver(Scenario& s, double gain) {
       s.controller.type == "hqp" ? s.controller.hqp.disturbance_observer : s.controller.rhid.disturbance_observer;
   const double dt = s.controller.type == "hqp" ? s.controller.hqp.dt : s.controller.rhid.dt;
   const double max_gain = DisturbanceObserver::kMaxGainTimesDt / dt;
-  if (!(gain > 0.0 && gain <= max_gain)) {
+  if (!(gain >= DisturbanceObserver::kMinGain && gain <= max_gain)) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "--disturbance-observer: expected a bandwidth in 1/s, > 0 and at most %g, got %g",
-                  max_gain, gain);
+    std::snprintf(buf, sizeof buf, "--disturbance-observer: expected a bandwidth in 1/s from %g to %g, got %g",
+                  DisturbanceObserver::kMinGain, max_gain, gain);
     throw Error(buf);
   }
   if (target.gain > 0.0) {

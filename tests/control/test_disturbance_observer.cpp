@@ -86,8 +86,10 @@ TEST(DisturbanceObserver, FollowsAConstantDisturbanceAtItsBandwidth) {
 
 TEST(DisturbanceObserver, RejectsGainsOutsideItsRange) {
   EXPECT_NO_THROW(DisturbanceObserver({0.0}, 1e-3));
+  EXPECT_NO_THROW(DisturbanceObserver({0.1}, 1e-3));
   EXPECT_NO_THROW(DisturbanceObserver({200.0}, 1e-3));
   EXPECT_THROW(DisturbanceObserver({-1.0}, 1e-3), Error);
+  EXPECT_THROW(DisturbanceObserver({0.05}, 1e-3), Error);
   EXPECT_THROW(DisturbanceObserver({200.5}, 1e-3), Error);
   EXPECT_THROW(DisturbanceObserver({std::nan("")}, 1e-3), Error);
   EXPECT_THROW(DisturbanceObserver({20.0}, 0.0), Error);
@@ -133,27 +135,76 @@ TEST(DisturbanceObserver, HqpSendsItsLawMinusTheEstimate) {
   });
 }
 
-TEST(DisturbanceObserver, ANonFiniteStateResetsTheEstimate) {
+// A state that cannot be used gets the safe torque; the estimate is kept (not a step back to 0
+// on the next good state), the period the bad step started is not explained, and the one after
+// it is again.
+template <typename Make>
+void expectABadStateSkipsOnePeriod(const Make& make) {
   const Model nominal = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
   const Model truth = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "true");
-  RhidController ctl(nominal, paperGains(20.0));
-  ctl.setPostureReference(startPose());
-  ctl.setGoal(someGoal());
+  auto ctl = make(nominal, 20.0);
+  ctl->setPostureReference(startPose());
+  ctl->setGoal(someGoal());
   test::ModelPlant plant(truth, startPose());
-  for (int k = 0; k < 100; ++k) plant.step(ctl.step(k * 1e-3, plant.q(), plant.qd(), nullptr).tau_a);
-  ASSERT_GT(ctl.step(0.1, plant.q(), plant.qd(), nullptr).disturbance.cwiseAbs().maxCoeff(), 1e-3);
+  for (int k = 0; k < 100; ++k) plant.step(ctl->step(k * 1e-3, plant.q(), plant.qd(), nullptr).tau_a);
+  const VecN kept = ctl->step(0.1, plant.q(), plant.qd(), nullptr).disturbance;
+  ASSERT_GT(kept.cwiseAbs().maxCoeff(), 1e-3);
+  plant.step(ctl->step(0.1, plant.q(), plant.qd(), nullptr).tau_a);
   VecN bad = plant.qd();
   bad[4] = std::nan("");
-  const ControlOutput& o = ctl.step(0.101, plant.q(), bad, nullptr);
+  const ControlOutput& o = ctl->step(0.101, plant.q(), bad, nullptr);
   EXPECT_FALSE(o.ok);
   EXPECT_TRUE(o.tau_a.allFinite());
-  EXPECT_TRUE(o.disturbance.isZero(0.0));
-  // The next good step has no last period to explain: the estimate starts again from 0.
-  const ControlOutput& o2 = ctl.step(0.102, plant.q(), plant.qd(), nullptr);
+  const VecN at_bad = o.disturbance;
+  EXPECT_TRUE(at_bad.allFinite());
+  plant.step(o.tau_a);
+  const ControlOutput& o2 = ctl->step(0.102, plant.q(), plant.qd(), nullptr);
   EXPECT_TRUE(o2.ok);
-  EXPECT_TRUE(o2.disturbance.isZero(0.0));
-  const ControlOutput& o3 = ctl.step(0.103, plant.q(), plant.qd(), nullptr);
-  EXPECT_TRUE(o3.disturbance.allFinite());
+  EXPECT_EQ(o2.disturbance, at_bad) << "no period to explain: the estimate stays";
+  plant.step(o2.tau_a);
+  const ControlOutput& o3 = ctl->step(0.103, plant.q(), plant.qd(), nullptr);
+  EXPECT_TRUE(o3.ok);
+  EXPECT_NE(o3.disturbance, at_bad) << "the period after the good step is explained again";
+  // One update moves the estimate by K dt = 2 % of its distance to the residual.
+  EXPECT_LT((o3.disturbance - at_bad).cwiseAbs().maxCoeff(), 0.2 * kept.cwiseAbs().maxCoeff());
+}
+
+TEST(DisturbanceObserver, ABadStateSkipsOnePeriodInRhid) {
+  expectABadStateSkipsOnePeriod([](const Model& m, double gain) { return std::make_unique<RhidController>(m, paperGains(gain)); });
+}
+
+TEST(DisturbanceObserver, ABadStateSkipsOnePeriodInHqp) {
+  expectABadStateSkipsOnePeriod([](const Model& m, double gain) {
+    HqpControllerConfig c;
+    c.disturbance_observer.gain = gain;
+    return std::make_unique<HqpController>(m, c);
+  });
+}
+
+// The observer is told the torque applied after saturation: on a plant that is the model itself
+// there is nothing to estimate, saturated or not. (Told the law's torque before saturation, it
+// would take the part cut off for a disturbance and push further into the limit.)
+TEST(DisturbanceObserver, SaturationIsNotTakenForADisturbance) {
+  Model model = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
+  for (int i = kNumBaseDof; i < kNv; ++i) model.limits[i].effort = 0.4;  // the shoulder's gravity torque is more
+  RhidController ctl(model, paperGains(20.0));
+  ctl.setPostureReference(startPose());
+  ctl.setGoal(someGoal());
+  test::ModelPlant plant(model, startPose());
+  int saturated = 0;
+  double largest_cut = 0.0, largest_estimate = 0.0;
+  for (int k = 0; k < 300; ++k) {
+    const ControlOutput& o = ctl.step(k * 1e-3, plant.q(), plant.qd(), nullptr);
+    saturated += o.saturated > 0;
+    largest_cut = std::max(largest_cut, (o.tau_a_raw - o.tau_a).cwiseAbs().maxCoeff());
+    largest_estimate = std::max(largest_estimate, o.disturbance.cwiseAbs().maxCoeff());
+    plant.step(o.tau_a);
+  }
+  ASSERT_GT(saturated, 100);
+  ASSERT_GT(largest_cut, 0.5);
+  // What remains is the residual's one-step discretization against the plant's four substeps while
+  // the arm falls through its weak actuators (1.1 % of the cut in this run).
+  EXPECT_LT(largest_estimate, 0.03 * largest_cut);
 }
 
 TEST(DisturbanceObserver, AStepAllocatesNothing) {

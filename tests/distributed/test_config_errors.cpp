@@ -257,7 +257,7 @@ TEST_F(ConfigErrors, ScenarioDisturbanceObserverGainAndFields) {
   const std::string out = " --out " + (dir_ / "out").string();
   fs::path f = scenario("exp1_a", [](json& sc) { sc["controller"]["disturbance_observer"] = {{"gain", 500}}; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + out), f, "/controller/disturbance_observer/gain",
-              "a bandwidth in 1/s, > 0 and at most 200");
+              "a bandwidth in 1/s from 0.1 to 200");
   f = scenario("exp1_a", [](json& sc) { sc["controller"]["disturbance_observer"] = {{"gain", 20}, {"cutoff", 3}}; });
   expectError(run(SIM_WORLD_EXE, "--scenario " + f.string() + out), f, "/controller/disturbance_observer/cutoff",
               "unknown field");
@@ -267,13 +267,21 @@ TEST_F(ConfigErrors, ScenarioDisturbanceObserverGainAndFields) {
               "/controller/disturbance_observer", "is set already (20 1/s); give one of the two");
   // The option out of its range names itself.
   f = scenario("exp1_a", [](json&) {});
-  for (const char* bad : {"0", "-5", "201"}) {
+  for (const char* bad : {"0", "0.05", "-5", "201"}) {
     const Outcome o = run(SIM_WORLD_EXE, "--scenario " + f.string() + " --disturbance-observer " + bad + out);
     EXPECT_EQ(o.status, 2) << o.out;
-    EXPECT_NE(o.out.find("--disturbance-observer: expected a bandwidth in 1/s, > 0 and at most 200, got " +
+    EXPECT_NE(o.out.find("--disturbance-observer: expected a bandwidth in 1/s from 0.1 to 200, got " +
                          std::string(bad)), std::string::npos) << o.out;
     EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << o.out;
   }
+}
+
+// The observer pairs each period with its own step's command; sim_world applies an agent's
+// command a step or more later, so robot_agent refuses it rather than run it mispaired.
+TEST_F(ConfigErrors, AgentDisturbanceObserverRefused) {
+  const fs::path f = agent([](json& a) { a["controller"]["disturbance_observer"] = {{"gain", 20}}; });
+  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/disturbance_observer",
+              "no disturbance observer in robot_agent");
 }
 
 TEST_F(ConfigErrors, AgentTaskGoalAboveTheReach) {

@@ -76,6 +76,11 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   c.clock = root.choice("clock", {"lockstep", "real_time"});
   JsonObject ctl = root.object("controller");
   c.controller = readControllerConfig(ctl);
+  if (ctl.has("disturbance_observer"))
+    ctl.fail("disturbance_observer",
+             "no disturbance observer in robot_agent: sim_world applies a command one step or more after the state "
+             "it answers, and the observer pairs each period with the command of its own step (sim_world "
+             "--scenario runs it)");
   c.measure_mocap = root.choice("measurement", {"mocap", "forward_kinematics"}) == "mocap";
   requireEndEffectorFrames(c.controller, ctl,
                            "the agent measures the end_effector link, by mocap or by forward kinematics");

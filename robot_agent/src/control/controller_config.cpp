@@ -37,9 +37,11 @@ DisturbanceObserverConfig readObserver(JsonObject& json, double dt) {
   if (!json.has("disturbance_observer")) return c;
   JsonObject o = json.object("disturbance_observer");
   const double max_gain = DisturbanceObserver::kMaxGainTimesDt / dt;
-  c.gain = o.positiveAtMost("gain", max_gain,
-                            "a bandwidth in 1/s, > 0 and at most " + std::to_string(static_cast<int>(max_gain)) +
-                                " (a time constant of at least 5 control periods)");
+  char expected[160];
+  std::snprintf(expected, sizeof expected,
+                "a bandwidth in 1/s from %g to %g (a time constant of at most 10 s and at least 5 control periods)",
+                DisturbanceObserver::kMinGain, max_gain);
+  c.gain = o.within("gain", DisturbanceObserver::kMinGain, max_gain, expected);
   o.finish();
   return c;
 }

@@ -1,7 +1,7 @@
 #include "rhid/control/disturbance_observer.hpp"
 
 #include <cmath>
-#include <string>
+#include <cstdio>
 
 #include "rhid/common/error.hpp"
 
@@ -9,24 +9,30 @@ namespace rhid {
 
 DisturbanceObserver::DisturbanceObserver(const DisturbanceObserverConfig& config, double dt)
     : config_(config), dt_(dt) {
-  if (!(dt > 0.0) || !std::isfinite(dt)) throw Error("disturbance observer: dt must be > 0");
   if (config.gain == 0.0) return;
-  if (!(config.gain > 0.0) || !(config.gain * dt <= kMaxGainTimesDt))
-    throw Error("disturbance observer: gain must be 0 (off) or in (0, " + std::to_string(kMaxGainTimesDt / dt) +
-                "] 1/s at dt = " + std::to_string(dt) + " s, got " + std::to_string(config.gain));
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw Error("disturbance observer: dt must be > 0");
+  if (!(config.gain >= kMinGain) || !(config.gain * dt <= kMaxGainTimesDt)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "disturbance observer: gain must be 0 (off) or in [%g, %g] 1/s at dt = %g s, got %g",
+                  kMinGain, kMaxGainTimesDt / dt, dt, config.gain);
+    throw Error(buf);
+  }
 }
 
 const VecN& DisturbanceObserver::update(const MatN& A, const VecN& b, const VecN& qd) {
   if (!enabled()) return d_;
   if (have_prev_ && have_applied_) {
-    const VecN residual = A * ((qd - qd_prev_) / dt_) + b - tau_prev_;
+    const VecN residual = A_prev_ * ((qd - qd_prev_) / dt_) + b_prev_ - tau_prev_;
     d_ += (config_.gain * dt_) * (residual - d_);
     if (!d_.allFinite()) d_.setZero();
   }
-  qd_prev_ = qd;
-  have_prev_ = qd.allFinite();
+  have_prev_ = A.allFinite() && b.allFinite() && qd.allFinite();
+  if (have_prev_) {
+    A_prev_ = A;
+    b_prev_ = b;
+    qd_prev_ = qd;
+  }
   have_applied_ = false;
-  if (!have_prev_) d_.setZero();
   return d_;
 }
 
@@ -36,9 +42,6 @@ void DisturbanceObserver::applied(const VecN& tau) {
   have_applied_ = tau.allFinite();
 }
 
-void DisturbanceObserver::reset() {
-  d_.setZero();
-  have_prev_ = have_applied_ = false;
-}
+void DisturbanceObserver::skip() { have_prev_ = have_applied_ = false; }
 
 }  // namespace rhid

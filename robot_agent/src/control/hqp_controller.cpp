@@ -88,8 +88,8 @@ const ControlOutput& HqpController::step(double t, const VecN& q, const VecN& qd
     out_.ok = false;
     out_.tau.setZero();
     out_.tau_a.setZero();
-    observer_.reset();
-    out_.disturbance.setZero();
+    observer_.skip();
+    out_.disturbance = observer_.estimate();
     return out_;
   }
   computeAllTerms(model_, data_, q, qd);
@@ -228,7 +228,7 @@ const ControlOutput& HqpController::step(double t, const VecN& q, const VecN& qd
     ++failed_solves_;
     out_.ok = false;
     out_.tau = data_.g - data_.A * (config_.posture_kd * qd);
-    observer_.reset();
+    observer_.skip();
   } else {
     out_.tau = x.tail(kNv);
     if (observer_.enabled()) out_.tau -= observer_.update(data_.A, data_.b, qd);

@@ -90,7 +90,7 @@ void RhidController::safeTorque(const VecN& q, const VecN& qd) {
   }
   out_.tau = last_safe_tau_;
   out_.ok = false;
-  observer_.reset();
+  observer_.skip();
 }
 
 const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& qd, const Pose* measured_ee) {

@@ -2,7 +2,7 @@
 // A joint-space disturbance observer, the layer between a control law and the actuators that
 // real geared torque-controlled arms need and the paper does not write down: it estimates what
 // the nominal model does not explain, d in  A~(q) qdd + b~(q, qd) = tau + d  (joint friction,
-// rotor inertia, mass errors), and the controller sends tau_law - d^ instead of tau_law.
+// rotor inertia, mass errors), and the controller sends tau_law - d^.
 //
 // Why (docs/experiments.md, "Why the orientation misses"): the super-twisting proof needs a
 // perturbation with a bounded derivative (k2 > eta); Coulomb friction jumps at every velocity
@@ -11,11 +11,16 @@
 // perturbation the STC is made for. It needs no friction figures; its one parameter is its
 // bandwidth.
 //
-// Discrete form, per control step k (the first-order low-pass of the torque residual; the
-// generalized-momentum observer written for exact velocity samples):
-//   d_k = d_{k-1} + K dt (A~_k (qd_k - qd_{k-1}) / dt + b~_k - tau_{k-1} - d_{k-1}),
-// where tau_{k-1} is the torque that was applied over the last period: the saturated actuator
-// torques taken back through (79)'s left inverse, so saturation does not wind the estimate up.
+// Discrete form, per control step k: a first-order low-pass of the torque residual over the
+// last period, with the model terms of the period's start,
+//   d_k = d_{k-1} + K dt (A~_{k-1} (qd_k - qd_{k-1}) / dt + b~_{k-1} - tau_{k-1} - d_{k-1}),
+// where tau_{k-1} is the torque that was applied over that period: the saturated actuator
+// torques taken back through (79)'s left inverse, so that saturation is not taken for a
+// disturbance. It differences the velocity samples (they are the plant's own here); the
+// generalized-momentum observer integrates instead and is the form for noisy encoders.
+// It assumes that the command of step k acts over the period that step k starts, as in the
+// one-process scenario runner; a plant that applies it a step later would need the pairing
+// changed (robot_agent refuses the observer for that reason).
 // Off (gain 0) the controller is the paper's law exactly. Fixed-size state: no heap.
 
 #include "rhid/model/types.hpp"
@@ -28,20 +33,22 @@ struct DisturbanceObserverConfig {
 
 class DisturbanceObserver {
  public:
-  // Throws rhid::Error unless gain is 0 or 0 < gain * dt <= kMaxGainTimesDt.
+  // Throws rhid::Error unless gain is 0 or kMinGain <= gain and gain * dt <= kMaxGainTimesDt.
   DisturbanceObserver(const DisturbanceObserverConfig& config, double dt);
 
+  static constexpr double kMinGain = 0.1;         // 1/s: a time constant of at most 10 s
   static constexpr double kMaxGainTimesDt = 0.2;  // a time constant of at least 5 control periods
 
   bool enabled() const { return config_.gain > 0.0; }
-  // The estimate at step k from the nominal terms at (q_k, qd_k) and qd_k; the first call after
-  // construction or reset() returns 0 (there is no last period to explain). A non-finite
-  // estimate resets the observer and returns 0.
+  // The estimate at step k from the nominal terms at (q_k, qd_k) and qd_k. Without a period to
+  // explain (the first step, or the step after skip()), the estimate is kept as it is. A
+  // non-finite estimate is set to 0.
   const VecN& update(const MatN& A, const VecN& b, const VecN& qd);
   // The generalized torque applied over the period that update() started (after saturation).
   void applied(const VecN& tau);
-  // Forget the state: the next update() starts over (after a step with an unusable state).
-  void reset();
+  // This step's state was not usable (or no torque of the law was sent): the period it starts
+  // is not explained; the estimate is kept for the next good step.
+  void skip();
   const VecN& estimate() const { return d_; }
   const DisturbanceObserverConfig& config() const { return config_; }
 
@@ -49,9 +56,9 @@ class DisturbanceObserver {
   DisturbanceObserverConfig config_;
   double dt_;
   VecN d_ = VecN::Zero();
-  VecN qd_prev_ = VecN::Zero();
-  VecN tau_prev_ = VecN::Zero();
-  bool have_prev_ = false;     // qd_prev_ is a sample of the last step
+  MatN A_prev_ = MatN::Zero();
+  VecN b_prev_ = VecN::Zero(), qd_prev_ = VecN::Zero(), tau_prev_ = VecN::Zero();
+  bool have_prev_ = false;     // A_prev_, b_prev_, qd_prev_ are the last step's
   bool have_applied_ = false;  // tau_prev_ is what was applied after it
 };
 
