@@ -6,7 +6,7 @@
 # criterion (|e_xi(t_f)| <= 0.01): Coulomb friction of the true plant holds arm joints 1 and 5
 # still once the motion slows, and the super-twisting terms with the paper's gains give less
 # torque than the breakaway torque on those (nominally light) joints. docs/experiments.md has
-# the numbers and the analysis.
+# the numbers and the analysis. With the joint disturbance observer (below) all four pass.
 set(RHID_SCENARIOS_KNOWN_FAILING exp1_b_tf8 exp1_c exp1_c_tf4 exp1_c_tf8)
 # The observer's bandwidth, 1/s: a 50 ms time constant, 50 control periods, below the
 # sliding surfaces' k3 of 25-35 1/s (docs/experiments.md has the runs at 10, 20, 50 and 100).
