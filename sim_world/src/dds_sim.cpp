@@ -444,6 +444,8 @@ int runDdsSim(DdsSimOptions& opt) {
       }
       js.gripper_opening = s.gripperOpening();
       js.mocap_frame = last_published_frame;
+      const VecA applied_tau = world.appliedActuatorTorques(robots[i]);
+      for (int j = 0; j < kNumActuators; ++j) js.tau_applied[j] = applied_tau[j];
       js_writers[i].write(js);
     }
     msg::SimClock clk{};

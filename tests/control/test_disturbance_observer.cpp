@@ -207,6 +207,48 @@ TEST(DisturbanceObserver, SaturationIsNotTakenForADisturbance) {
   EXPECT_LT(largest_estimate, 0.03 * largest_cut);
 }
 
+// A plant that applies each command a step late (as sim_world over DDS in lockstep) and reports
+// what it applied: with the report the observer pairs each period with its real torque, and on a
+// plant that is the model itself finds next to nothing; paired with its own command instead it
+// takes the one-step lag for a disturbance. A report marked not contiguous skips the period.
+TEST(DisturbanceObserver, ADelayedPlantReportsWhatItApplied) {
+  const Model model = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
+  auto largestEstimate = [&](bool report) {
+    RhidController ctl(model, paperGains(20.0));
+    ctl.setPostureReference(startPose());
+    ctl.setGoal(someGoal());
+    test::ModelPlant plant(model, startPose());
+    VecA pending = VecA::Zero();
+    double largest = 0.0;
+    for (int k = 0; k < 1000; ++k) {
+      const ControlOutput& o = ctl.step(k * 1e-3, plant.q(), plant.qd(), nullptr);
+      largest = std::max(largest, o.disturbance.cwiseAbs().maxCoeff());
+      const VecA applied = pending;  // the command of the step before
+      pending = o.tau_a;
+      plant.step(applied);
+      if (report) ctl.reportAppliedTorques(applied, true);
+    }
+    return largest;
+  };
+  const double paired = largestEstimate(true), own = largestEstimate(false);
+  std::printf("largest estimate on the model plant, one step late: %.4g with the report, %.4g without\n", paired, own);
+  EXPECT_LT(paired, 0.05 * own);
+
+  RhidController ctl(model, paperGains(20.0));
+  ctl.setPostureReference(startPose());
+  ctl.setGoal(someGoal());
+  const Model truth = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "true");
+  test::ModelPlant plant(truth, startPose());
+  for (int k = 0; k < 50; ++k) {
+    const ControlOutput& o = ctl.step(k * 1e-3, plant.q(), plant.qd(), nullptr);
+    plant.step(o.tau_a);
+    ctl.reportAppliedTorques(o.tau_a, true);
+  }
+  const VecN before = ctl.step(0.05, plant.q(), plant.qd(), nullptr).disturbance;
+  ctl.reportAppliedTorques(VecA::Zero(), false);  // samples missed: the next period is not explained
+  EXPECT_EQ(ctl.step(0.06, plant.q(), plant.qd(), nullptr).disturbance, before);
+}
+
 TEST(DisturbanceObserver, AStepAllocatesNothing) {
   const Model model = loadModel(test::sourcePath("configs/robots/youbot.urdf"), "nominal");
   RhidController ctl(model, paperGains(20.0));

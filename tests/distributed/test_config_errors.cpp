@@ -276,14 +276,6 @@ TEST_F(ConfigErrors, ScenarioDisturbanceObserverGainAndFields) {
   }
 }
 
-// The observer pairs each period with its own step's command; sim_world applies an agent's
-// command a step or more later, so robot_agent refuses it rather than run it mispaired.
-TEST_F(ConfigErrors, AgentDisturbanceObserverRefused) {
-  const fs::path f = agent([](json& a) { a["controller"]["disturbance_observer"] = {{"gain", 20}}; });
-  expectError(run(ROBOT_AGENT_EXE, "--robot 1 " + common(f)), f, "/controller/disturbance_observer",
-              "no disturbance observer in robot_agent");
-}
-
 TEST_F(ConfigErrors, AgentTaskGoalAboveTheReach) {
   const fs::path f = agent([](json& a) {
     a.erase("mission");

@@ -37,9 +37,13 @@ struct RunSpec {
   double duration = 7.0;
   std::string agent_failure = "teardown";
   int command_delay = -1;  // >= 0: the world file's lockstep_command_delay_steps, changed to this
+  double observer_gain = 0.0;  // > 0: the agent's controller with the disturbance observer
+  int decimation = 0;          // > 0: the agent's telemetry (and CSV) decimation, changed to this
   fs::path write(const ProcessHarness& h, const std::string& tag) const {
     json agent_cfg = readJson(kExp1 / "agent_robot1.json");
     agent_cfg["clock"] = clock;
+    if (observer_gain > 0.0) agent_cfg["controller"]["disturbance_observer"] = {{"gain", observer_gain}};
+    if (decimation > 0) agent_cfg["telemetry"]["decimation"] = decimation;
     agent_cfg["robot"]["urdf"] = (kExp1 / agent_cfg["robot"]["urdf"].get<std::string>()).string();
     agent_cfg["robot"]["parameters"] = (kExp1 / agent_cfg["robot"]["parameters"].get<std::string>()).string();
     json hub_cfg = readJson(kExp1 / "hub.json");
@@ -174,6 +178,68 @@ TEST(Distributed, LockstepWithAndWithoutTheCommandDelayReachesTheGoal) {
 }
 
 class DistributedSignal : public ::testing::TestWithParam<int> {};
+
+// A table of numbers with a header row (the agent's CSV): column -> values.
+std::map<std::string, std::vector<double>> readCsvColumns(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<double>> cols;
+  if (!std::getline(in, line)) return cols;
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) names.push_back(line);
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    for (std::size_t i = 0; i < names.size() && std::getline(ss, cell, ','); ++i) cols[names[i]].push_back(std::stod(cell));
+  }
+  return cols;
+}
+
+// The disturbance observer over DDS: sim_world reports in each joint state the torques it
+// applied over the step before it, and the agent's observer pairs each period with that report
+// (not with its own command of the period's start, which sim_world applies a step later in
+// lockstep, or whenever it arrives in real time). Every step's report equals the command the
+// agent sent `delay + 1` steps before, bit for bit, for both command delays; the goal is reached.
+TEST(Distributed, TheObserverGetsTheTorquesSimWorldApplied) {
+  ProcessHarness h;
+  for (int delay : {0, 1}) {
+    RunSpec run;
+    run.command_delay = delay;
+    run.observer_gain = 20.0;
+    run.decimation = 1;
+    const std::string tag = "observer_delay" + std::to_string(delay);
+    auto& l = launch(h, run.write(h, tag), tag);
+    const auto e = l.waitExit(300s);
+    ASSERT_TRUE(e.has_value()) << l.diagnostics();
+    EXPECT_TRUE(e->exited && e->code == 0) << l.diagnostics();
+    const json r = readJson(h.dir() / tag / "out" / "robot_agent_1.result.json");
+    ASSERT_TRUE(r.is_object()) << l.diagnostics();
+    EXPECT_LE(r["final_position_error_m"].get<double>(), 0.005);
+    EXPECT_LE(r["final_orientation_error"].get<double>(), 0.01);
+    auto c = readCsvColumns(h.dir() / tag / "out" / "robot_agent_1.csv");
+    const std::vector<double>& step = c["step"];
+    ASSERT_GT(step.size(), 6000U);
+    long compared = 0, mismatched = 0;
+    double largest_estimate = 0.0;
+    for (std::size_t k = static_cast<std::size_t>(delay) + 2; k < step.size(); ++k) {
+      ASSERT_EQ(step[k], step[k - 1] + 1) << "every step is a row";
+      const std::size_t sent = k - 1 - static_cast<std::size_t>(delay);
+      for (int j = 1; j <= 9; ++j) {
+        ++compared;
+        if (c["tau_applied_" + std::to_string(j)][k] != c["tau_" + std::to_string(j)][sent]) ++mismatched;
+      }
+      for (const char* q : {"x", "y", "yaw", "1", "2", "3", "4", "5"})
+        largest_estimate = std::max(largest_estimate, std::abs(c[std::string("dob_") + q][k]));
+    }
+    EXPECT_EQ(mismatched, 0) << "of " << compared << " reported torques";
+    EXPECT_GT(largest_estimate, 1e-3) << "the observer was on";
+    std::printf("[delay %d] %ld reported torques equal the commands sent %d steps before; |e_p(t_f)| %.3f mm, "
+                "|e_xi(t_f)| %.5f, largest estimate %.3f\n",
+                delay, compared, delay + 1, 1e3 * r["final_position_error_m"].get<double>(),
+                r["final_orientation_error"].get<double>(), largest_estimate);
+  }
+  EXPECT_TRUE(h.waitNoLeftovers(10s).empty()) << ProcessHarness::describe(h.leftovers());
+}
 
 TEST_P(DistributedSignal, LeavesNoProcessBehind) {
   const int sig = GetParam();

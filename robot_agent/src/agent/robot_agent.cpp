@@ -76,11 +76,6 @@ AgentConfig loadAgentConfig(const std::filesystem::path& file) {
   c.clock = root.choice("clock", {"lockstep", "real_time"});
   JsonObject ctl = root.object("controller");
   c.controller = readControllerConfig(ctl);
-  if (ctl.has("disturbance_observer"))
-    ctl.fail("disturbance_observer",
-             "no disturbance observer in robot_agent: sim_world applies a command one step or more after the state "
-             "it answers, and the observer pairs each period with the command of its own step (sim_world "
-             "--scenario runs it)");
   c.measure_mocap = root.choice("measurement", {"mocap", "forward_kinematics"}) == "mocap";
   requireEndEffectorFrames(c.controller, ctl,
                            "the agent measures the end_effector link, by mocap or by forward kinematics");
@@ -263,6 +258,10 @@ int main(int argc, char** argv) {
     const std::vector<std::string> control_points = controller->controlPointNames();
     const int num_control_points = std::min<int>(static_cast<int>(control_points.size()), 8);
     for (int j = 0; j < num_control_points; ++j) csv << ",f_obs_" << control_points[j];
+    // The plant's report of the torques it applied over the step before this one, and the
+    // disturbance observer's estimate (0 when it is off).
+    for (int j = 1; j <= kNumActuators; ++j) csv << ",tau_applied_" << j;
+    for (const char* c : {"x", "y", "yaw", "1", "2", "3", "4", "5"}) csv << ",dob_" << c;
     csv << "\n";
     csv.precision(17);
 
@@ -526,6 +525,12 @@ int main(int argc, char** argv) {
         continue;
       }
       if (!first && js->step > last_step + 1) deadline_misses += static_cast<long>(js->step - last_step - 1);
+      // What the plant applied over the last period, for the disturbance observer (configured or not).
+      if (!first) {
+        VecA applied;
+        for (int i = 0; i < kNumActuators; ++i) applied[i] = js->tau_applied[i];
+        controller->reportAppliedTorques(applied, js->step == last_step + 1);
+      }
       VecN q, qd;
       for (int i = 0; i < kNv; ++i) {
         q[i] = js->q[i];
@@ -709,6 +714,8 @@ int main(int argc, char** argv) {
         for (double v : out.joint_limit_activation) csv << "," << v;
         csv << "," << out.min_obstacle_distance << "," << out.saturated;
         for (int j = 0; j < num_control_points; ++j) csv << "," << out.obstacle_activation[j];
+        for (double v : js->tau_applied) csv << "," << v;
+        for (int i = 0; i < kNv; ++i) csv << "," << out.disturbance[i];
         csv << "\n";
       }
     }

@@ -42,6 +42,12 @@ void DisturbanceObserver::applied(const VecN& tau) {
   have_applied_ = tau.allFinite();
 }
 
+void DisturbanceObserver::reported(const VecN& tau) {
+  if (!enabled() || !have_prev_) return;
+  tau_prev_ = tau;
+  have_applied_ = tau.allFinite();
+}
+
 void DisturbanceObserver::skip() { have_prev_ = have_applied_ = false; }
 
 }  // namespace rhid

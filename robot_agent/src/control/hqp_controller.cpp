@@ -74,6 +74,15 @@ HqpController::HqpController(const Model& model, const HqpControllerConfig& conf
 
 HqpController::~HqpController() = default;
 
+void HqpController::reportAppliedTorques(const VecA& tau_a, bool contiguous) {
+  if (!observer_.enabled()) return;
+  if (!contiguous) {
+    observer_.skip();
+    return;
+  }
+  observer_.reported(generalizedTorque(model_.base, last_yaw_, tau_a));
+}
+
 void HqpController::setGoal(const EndEffectorGoal& goal) {
   if (!goal.p.allFinite() || !goal.R.coeffs().allFinite()) throw Error("hqp controller: goal must be finite");
   goal_ = goal;
@@ -250,6 +259,7 @@ const ControlOutput& HqpController::step(double t, const VecN& q, const VecN& qd
   }
   out_.disturbance = observer_.estimate();
   if (observer_.enabled()) observer_.applied(generalizedTorque(model_.base, q[2], out_.tau_a));
+  last_yaw_ = q[2];
   for (int j = 0; j < kNumArmDof; ++j) {
     const int i = kNumBaseDof + j;
     const JointLimits& l = model_.limits[i];

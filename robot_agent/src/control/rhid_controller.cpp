@@ -187,7 +187,17 @@ const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& q
   }
   out_.disturbance = observer_.estimate();
   if (observer_.enabled()) observer_.applied(generalizedTorque(model_.base, yaw, out_.tau_a));
+  last_yaw_ = yaw;
   return out_;
+}
+
+void RhidController::reportAppliedTorques(const VecA& tau_a, bool contiguous) {
+  if (!observer_.enabled()) return;
+  if (!contiguous) {
+    observer_.skip();
+    return;
+  }
+  observer_.reported(generalizedTorque(model_.base, last_yaw_, tau_a));
 }
 
 }  // namespace rhid

@@ -60,6 +60,11 @@ class Controller {
   // One control step at time t (s). measured_ee: the end effector's pose from an external
   // measurement, or nullptr to use forward kinematics of q.
   virtual const ControlOutput& step(double t, const VecN& q, const VecN& qd, const Pose* measured_ee) = 0;
+  // For the disturbance observer (when configured): the actuator torques the plant reports it
+  // applied over the period that ends at the state of the next step() (after its own clamp), in
+  // place of this controller's own last command. contiguous: false when the next step()'s state
+  // does not directly follow the last step()'s (samples were missed): that period is skipped.
+  virtual void reportAppliedTorques(const VecA& tau_a, bool contiguous) = 0;
   // Labels of the control points (obstacle telemetry columns).
   virtual std::vector<std::string> controlPointNames() const = 0;
 };

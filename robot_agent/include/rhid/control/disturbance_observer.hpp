@@ -18,9 +18,11 @@
 // torques taken back through (79)'s left inverse, so that saturation is not taken for a
 // disturbance. It differences the velocity samples (they are the plant's own here); the
 // generalized-momentum observer integrates instead and is the form for noisy encoders.
-// It assumes that the command of step k acts over the period that step k starts, as in the
-// one-process scenario runner; a plant that applies it a step later would need the pairing
-// changed (robot_agent refuses the observer for that reason).
+// Which torque was applied over a period: by default the controller's own command of the step
+// that started it (the one-process scenario runner applies it there). A plant that applies a
+// command later (sim_world over DDS: a step later in lockstep, whenever it arrives in real time)
+// reports what it applied instead, and reported() takes that; robot_agent passes the joint
+// state's tau_applied.
 // Off (gain 0) the controller is the paper's law exactly. Fixed-size state: no heap.
 
 #include "rhid/model/types.hpp"
@@ -46,6 +48,9 @@ class DisturbanceObserver {
   const VecN& update(const MatN& A, const VecN& b, const VecN& qd);
   // The generalized torque applied over the period that update() started (after saturation).
   void applied(const VecN& tau);
+  // The plant's report of the generalized torque applied over the period that ends at the next
+  // update(): replaces what applied() recorded for it. Call between two update()s.
+  void reported(const VecN& tau);
   // This step's state was not usable (or no torque of the law was sent): the period it starts
   // is not explained; the estimate is kept for the next good step.
   void skip();

@@ -41,6 +41,7 @@ class HqpController final : public Controller {
   void setObstacles(const Obstacle*, int) override {}
   void setPostureReference(const VecN&) override {}
   const ControlOutput& step(double t, const VecN& q, const VecN& qd, const Pose* measured_ee) override;
+  void reportAppliedTorques(const VecA& tau_a, bool contiguous) override;
   std::vector<std::string> controlPointNames() const override { return {}; }
   // Level 1's slack norm in the last step (0 when the joint limits were satisfiable).
   double lastSlack() const { return last_slack_; }
@@ -59,6 +60,7 @@ class HqpController final : public Controller {
   ControlOutput out_;
   VecA effort_limits_;
   DisturbanceObserver observer_;
+  double last_yaw_ = 0.0;  // the base heading of the last step (where its torque was applied)
   double last_slack_ = 0.0;
   int failed_solves_ = 0;
 };

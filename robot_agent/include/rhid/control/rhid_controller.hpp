@@ -51,6 +51,7 @@ class RhidController final : public Controller {
   void setObstacles(const Obstacle* obstacles, int count) override { obstacles_.setObstacles(obstacles, count); }
   void setPostureReference(const VecN& q_ref) override { posture_.setReference(q_ref); }
   const ControlOutput& step(double t, const VecN& q, const VecN& qd, const Pose* measured_ee) override;
+  void reportAppliedTorques(const VecA& tau_a, bool contiguous) override;
   std::vector<std::string> controlPointNames() const override;
 
   // The levels from the next step on, highest priority first: any subset of the four tasks in
@@ -79,6 +80,7 @@ class RhidController final : public Controller {
   ObstacleAvoidanceTask obstacles_;
   PostureTask posture_;
   DisturbanceObserver observer_;
+  double last_yaw_ = 0.0;  // the base heading of the last step (where its torque was applied)
   VecA effort_limits_;
   std::optional<EndEffectorGoal> pending_goal_;
   EndEffectorGoal goal_;
