@@ -220,14 +220,19 @@ TEST(DisturbanceObserver, ADelayedPlantReportsWhatItApplied) {
     test::ModelPlant plant(model, startPose());
     VecA pending = VecA::Zero();
     double largest = 0.0;
+    DisturbanceObserverCounts counts;
     for (int k = 0; k < 1000; ++k) {
       const ControlOutput& o = ctl.step(k * 1e-3, plant.q(), plant.qd(), nullptr);
       largest = std::max(largest, o.disturbance.cwiseAbs().maxCoeff());
+      counts = o.observer_counts;
       const VecA applied = pending;  // the command of the step before
       pending = o.tau_a;
       plant.step(applied);
       if (report) ctl.reportAppliedTorques(applied, true);
     }
+    EXPECT_EQ(counts.updates, 999);
+    EXPECT_EQ(counts.from_reports, report ? 999 : 0);
+    EXPECT_EQ(counts.skipped, 0);
     return largest;
   };
   const double paired = largestEstimate(true), own = largestEstimate(false);
@@ -246,7 +251,9 @@ TEST(DisturbanceObserver, ADelayedPlantReportsWhatItApplied) {
   }
   const VecN before = ctl.step(0.05, plant.q(), plant.qd(), nullptr).disturbance;
   ctl.reportAppliedTorques(VecA::Zero(), false);  // samples missed: the next period is not explained
-  EXPECT_EQ(ctl.step(0.06, plant.q(), plant.qd(), nullptr).disturbance, before);
+  const ControlOutput& after = ctl.step(0.06, plant.q(), plant.qd(), nullptr);
+  EXPECT_EQ(after.disturbance, before);
+  EXPECT_EQ(after.observer_counts.skipped, 1);
 }
 
 TEST(DisturbanceObserver, AStepAllocatesNothing) {

@@ -42,7 +42,8 @@ TEST(DdsMessages, TraitsMatchTheIdl) {
   EXPECT_TRUE(TypeTraits<msg::JointState>::keyed);
   EXPECT_FALSE(TypeTraits<msg::MocapFrame>::keyed);
   EXPECT_FALSE(TypeTraits<msg::Pose>::is_topic_type);
-  // JointState stays small (~200 B): 4 + 4 pad + 8 + 8 + 2 x 8 x 8 + 8 + 8 (mocap frame) bytes of XCDR1.
+  // JointState stays small: 4 + 4 pad + 8 + 8 + 2 x 8 x 8 + 8 + 8 (mocap frame) + 9 x 8 (tau_applied)
+  // bytes of XCDR1.
   EXPECT_EQ(TypeTraits<msg::JointState>::max_serialized_size, 240u);
   EXPECT_EQ(msg::JointState{}.q.size(), static_cast<std::size_t>(msg::kNumCoordinates));
   EXPECT_EQ(msg::ActuatorCommand{}.tau.size(), static_cast<std::size_t>(msg::kNumActuators));

@@ -216,9 +216,20 @@ TEST(Distributed, TheObserverGetsTheTorquesSimWorldApplied) {
     ASSERT_TRUE(r.is_object()) << l.diagnostics();
     EXPECT_LE(r["final_position_error_m"].get<double>(), 0.005);
     EXPECT_LE(r["final_orientation_error"].get<double>(), 0.01);
+    // The agent gave its controller every report: every period but the first was explained from
+    // one, none skipped.
+    ASSERT_TRUE(r.contains("disturbance_observer")) << r.dump();
+    const json& dob = r["disturbance_observer"];
+    const long computed = r["steps_computed"];
+    EXPECT_EQ(dob["periods_explained"].get<long>(), computed - 1) << dob.dump();
+    EXPECT_EQ(dob["periods_from_reports"].get<long>(), computed - 1) << dob.dump();
+    EXPECT_EQ(dob["periods_skipped"].get<long>(), 0) << dob.dump();
     auto c = readCsvColumns(h.dir() / tag / "out" / "robot_agent_1.csv");
-    const std::vector<double>& step = c["step"];
+    for (const char* col : {"step", "tau_1", "tau_9", "tau_applied_1", "tau_applied_9", "dob_x", "dob_5"})
+      ASSERT_EQ(c.count(col), 1U) << "no column " << col;
+    const std::vector<double>& step = c.at("step");
     ASSERT_GT(step.size(), 6000U);
+    for (const auto& [name, values] : c) ASSERT_EQ(values.size(), step.size()) << name;
     long compared = 0, mismatched = 0;
     double largest_estimate = 0.0;
     for (std::size_t k = static_cast<std::size_t>(delay) + 2; k < step.size(); ++k) {
@@ -226,10 +237,10 @@ TEST(Distributed, TheObserverGetsTheTorquesSimWorldApplied) {
       const std::size_t sent = k - 1 - static_cast<std::size_t>(delay);
       for (int j = 1; j <= 9; ++j) {
         ++compared;
-        if (c["tau_applied_" + std::to_string(j)][k] != c["tau_" + std::to_string(j)][sent]) ++mismatched;
+        if (c.at("tau_applied_" + std::to_string(j))[k] != c.at("tau_" + std::to_string(j))[sent]) ++mismatched;
       }
       for (const char* q : {"x", "y", "yaw", "1", "2", "3", "4", "5"})
-        largest_estimate = std::max(largest_estimate, std::abs(c[std::string("dob_") + q][k]));
+        largest_estimate = std::max(largest_estimate, std::abs(c.at(std::string("dob_") + q)[k]));
     }
     EXPECT_EQ(mismatched, 0) << "of " << compared << " reported torques";
     EXPECT_GT(largest_estimate, 1e-3) << "the observer was on";

@@ -279,6 +279,7 @@ int main(int argc, char** argv) {
     int fixed_mismatch = -1;
     Pose fixed_mismatch_pose = Pose::identity();
     std::uint64_t last_step = 0;
+    DisturbanceObserverCounts observer_counts;  // the last step's, for the result
     std::int64_t last_stamp = -1;
     bool first = true, finished = false;
     msg::ActuatorCommand cmd{}, prev_cmd{};  // the answers to the last two steps
@@ -650,6 +651,7 @@ int main(int argc, char** argv) {
         measured = framePose(model, fk, ee);
       }
       const ControlOutput& out = controller->step(t, q, qd, &measured);
+      observer_counts = out.observer_counts;
       task->after(t_ns, out, measured);
       prev_cmd = cmd;
       cmd.step = js->step;
@@ -733,6 +735,13 @@ int main(int argc, char** argv) {
     result["deadline_misses"] = deadline_misses;
     result["worst_compute_us"] = worst_compute_us;
     result["loop_heap_allocations"] = loop_allocations.json();
+    const DisturbanceObserverConfig& observer =
+        cfg.controller.type == "hqp" ? cfg.controller.hqp.disturbance_observer : cfg.controller.rhid.disturbance_observer;
+    if (observer.gain > 0.0)
+      result["disturbance_observer"] = {{"gain", observer.gain},
+                                        {"periods_explained", observer_counts.updates},
+                                        {"periods_from_reports", observer_counts.from_reports},
+                                        {"periods_skipped", observer_counts.skipped}};
     if (mode == dds::RunMode::Lockstep) {
       result["lockstep_steps_waiting_for_hub"] = waits_for_hub;
       result["lockstep_steps_waiting_for_peers"] = waits_for_peers;

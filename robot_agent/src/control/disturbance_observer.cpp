@@ -25,6 +25,8 @@ const VecN& DisturbanceObserver::update(const MatN& A, const VecN& b, const VecN
     const VecN residual = A_prev_ * ((qd - qd_prev_) / dt_) + b_prev_ - tau_prev_;
     d_ += (config_.gain * dt_) * (residual - d_);
     if (!d_.allFinite()) d_.setZero();
+    ++counts_.updates;
+    if (from_report_) ++counts_.from_reports;
   }
   have_prev_ = A.allFinite() && b.allFinite() && qd.allFinite();
   if (have_prev_) {
@@ -32,7 +34,7 @@ const VecN& DisturbanceObserver::update(const MatN& A, const VecN& b, const VecN
     b_prev_ = b;
     qd_prev_ = qd;
   }
-  have_applied_ = false;
+  have_applied_ = from_report_ = false;
   return d_;
 }
 
@@ -40,14 +42,18 @@ void DisturbanceObserver::applied(const VecN& tau) {
   if (!enabled() || !have_prev_) return;
   tau_prev_ = tau;
   have_applied_ = tau.allFinite();
+  from_report_ = false;
 }
 
 void DisturbanceObserver::reported(const VecN& tau) {
   if (!enabled() || !have_prev_) return;
   tau_prev_ = tau;
-  have_applied_ = tau.allFinite();
+  have_applied_ = from_report_ = tau.allFinite();
 }
 
-void DisturbanceObserver::skip() { have_prev_ = have_applied_ = false; }
+void DisturbanceObserver::skip() {
+  if (enabled()) ++counts_.skipped;
+  have_prev_ = have_applied_ = from_report_ = false;
+}
 
 }  // namespace rhid

@@ -99,6 +99,7 @@ const ControlOutput& HqpController::step(double t, const VecN& q, const VecN& qd
     out_.tau_a.setZero();
     observer_.skip();
     out_.disturbance = observer_.estimate();
+    out_.observer_counts = observer_.counts();
     return out_;
   }
   computeAllTerms(model_, data_, q, qd);
@@ -258,6 +259,7 @@ const ControlOutput& HqpController::step(double t, const VecN& q, const VecN& qd
     out_.tau_a[k] = v;
   }
   out_.disturbance = observer_.estimate();
+  out_.observer_counts = observer_.counts();
   if (observer_.enabled()) observer_.applied(generalizedTorque(model_.base, q[2], out_.tau_a));
   last_yaw_ = q[2];
   for (int j = 0; j < kNumArmDof; ++j) {

@@ -186,6 +186,7 @@ const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& q
     out_.tau_a[k] = v;
   }
   out_.disturbance = observer_.estimate();
+  out_.observer_counts = observer_.counts();
   if (observer_.enabled()) observer_.applied(generalizedTorque(model_.base, yaw, out_.tau_a));
   last_yaw_ = yaw;
   return out_;

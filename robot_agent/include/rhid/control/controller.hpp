@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rhid/control/disturbance_observer.hpp"
 #include "rhid/control/obstacle.hpp"
 #include "rhid/model/types.hpp"
 
@@ -35,6 +36,7 @@ struct ControlOutput {
   VecA tau_a = VecA::Zero();    // actuator torques after saturation (79)
   VecA tau_a_raw = VecA::Zero();
   VecN disturbance = VecN::Zero();  // the disturbance observer's estimate, subtracted from tau (0 when off)
+  DisturbanceObserverCounts observer_counts;  // what the observer has done so far (all 0 when off)
   int saturated = 0;            // actuators at their limit this step
   bool ok = true;               // false: non-finite input or result, a safe torque was sent
   bool goal_active = false;

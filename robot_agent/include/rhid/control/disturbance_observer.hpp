@@ -33,6 +33,12 @@ struct DisturbanceObserverConfig {
   double gain = 0.0;  // K, 1/s (the estimate's bandwidth); 0: off
 };
 
+// What the observer did since it was made: periods it explained (updated the estimate from),
+// how many of those with the plant's reported torque, and periods it skipped.
+struct DisturbanceObserverCounts {
+  long updates = 0, from_reports = 0, skipped = 0;
+};
+
 class DisturbanceObserver {
  public:
   // Throws rhid::Error unless gain is 0 or kMinGain <= gain and gain * dt <= kMaxGainTimesDt.
@@ -55,6 +61,7 @@ class DisturbanceObserver {
   // is not explained; the estimate is kept for the next good step.
   void skip();
   const VecN& estimate() const { return d_; }
+  const DisturbanceObserverCounts& counts() const { return counts_; }
   const DisturbanceObserverConfig& config() const { return config_; }
 
  private:
@@ -65,6 +72,8 @@ class DisturbanceObserver {
   VecN b_prev_ = VecN::Zero(), qd_prev_ = VecN::Zero(), tau_prev_ = VecN::Zero();
   bool have_prev_ = false;     // A_prev_, b_prev_, qd_prev_ are the last step's
   bool have_applied_ = false;  // tau_prev_ is what was applied after it
+  bool from_report_ = false;   // tau_prev_ came from reported()
+  DisturbanceObserverCounts counts_;
 };
 
 }  // namespace rhid
