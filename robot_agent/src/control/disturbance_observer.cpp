@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "rhid/common/error.hpp"
+#include "rhid/model/base_kinematics.hpp"
 
 namespace rhid {
 
@@ -49,6 +50,14 @@ void DisturbanceObserver::reported(const VecN& tau) {
   if (!enabled() || !have_prev_) return;
   tau_prev_ = tau;
   have_applied_ = from_report_ = tau.allFinite();
+}
+
+void DisturbanceObserver::reportedActuators(const BaseGeometry& base, double yaw, const VecA& tau_a, bool contiguous) {
+  if (!enabled()) return;
+  if (contiguous)
+    reported(generalizedTorque(base, yaw, tau_a));
+  else
+    skip();
 }
 
 void DisturbanceObserver::skip() {

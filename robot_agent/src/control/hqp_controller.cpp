@@ -75,12 +75,7 @@ HqpController::HqpController(const Model& model, const HqpControllerConfig& conf
 HqpController::~HqpController() = default;
 
 void HqpController::reportAppliedTorques(const VecA& tau_a, bool contiguous) {
-  if (!observer_.enabled()) return;
-  if (!contiguous) {
-    observer_.skip();
-    return;
-  }
-  observer_.reported(generalizedTorque(model_.base, last_yaw_, tau_a));
+  observer_.reportedActuators(model_.base, last_yaw_, tau_a, contiguous);
 }
 
 void HqpController::setGoal(const EndEffectorGoal& goal) {

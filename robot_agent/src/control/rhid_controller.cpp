@@ -193,12 +193,7 @@ const ControlOutput& RhidController::step(double t, const VecN& q, const VecN& q
 }
 
 void RhidController::reportAppliedTorques(const VecA& tau_a, bool contiguous) {
-  if (!observer_.enabled()) return;
-  if (!contiguous) {
-    observer_.skip();
-    return;
-  }
-  observer_.reported(generalizedTorque(model_.base, last_yaw_, tau_a));
+  observer_.reportedActuators(model_.base, last_yaw_, tau_a, contiguous);
 }
 
 }  // namespace rhid

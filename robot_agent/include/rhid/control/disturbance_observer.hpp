@@ -28,6 +28,10 @@
 #include "rhid/model/types.hpp"
 
 namespace rhid {
+struct BaseGeometry;
+}
+
+namespace rhid {
 
 struct DisturbanceObserverConfig {
   double gain = 0.0;  // K, 1/s (the estimate's bandwidth); 0: off
@@ -57,6 +61,10 @@ class DisturbanceObserver {
   // The plant's report of the generalized torque applied over the period that ends at the next
   // update(): replaces what applied() recorded for it. Call between two update()s.
   void reported(const VecN& tau);
+  // A controller's Controller::reportAppliedTorques: actuator torques taken back through (79)'s
+  // left inverse at the heading `yaw` they were applied at, then reported(); not contiguous:
+  // skip(). Nothing when off.
+  void reportedActuators(const BaseGeometry& base, double yaw, const VecA& tau_a, bool contiguous);
   // This step's state was not usable (or no torque of the law was sent): the period it starts
   // is not explained; the estimate is kept for the next good step.
   void skip();
