@@ -186,7 +186,11 @@ int main(int argc, char** argv) {
     std::vector<msg::RobotPose> last_poses, frame_poses;
     last_poses.reserve(cfg.world.robots.size());
     frame_poses.reserve(cfg.world.robots.size());
+    // Frames taken at once: reserved, and a take never asks for more than fits, so a burst (the
+    // hub behind sim_world on a loaded machine: two frames in one take) does not grow it in the
+    // loop. The reader keeps at most 4 (lockstep) or 1 (real time); the rest waits for the next take.
     std::vector<msg::MocapFrame> batch;
+    batch.reserve(16);
     // What every frame looks up, formed once, so that the loop does not allocate: the robots'
     // body names, and the frame's bodies sorted by name (then by position in the frame, the last
     // of equal names winning).
@@ -226,7 +230,7 @@ int main(int argc, char** argv) {
         loop_allocations.begin(static_cast<long>(frames_done));
       mocap.waitForData(20ms);
       batch.clear();
-      mocap.take(batch);
+      mocap.take(batch, batch.capacity());
       // Lockstep: an agent waits for this frame's poses and obstacle set before it answers the
       // step, and the run waits for the agent. Writes are reliable but volatile, so a sample
       // written before the writer had matched an agent's reader (discovery across vendors can
